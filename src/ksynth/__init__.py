@@ -1,0 +1,28 @@
+"""ksynth: time-optimal kinematic paths, their Pontryagin certificates, and control synthesis.
+
+Rigid bodies in the plane (SE(2)) and in space (SE(3)) whose controls are a discrete set
+of constant body-frame motions: rotations about body-fixed centres and translations.
+
+Conventions (references §0.1): a planar pose is ``(x, y, θ)`` with θ in radians CCW from
++x; a query runs ``start → goal``; the length of a path is its duration; synthesis slices
+put the goal at the origin with heading 0.
+"""
+
+from . import errors, systems
+from .controls import Control, System
+from .geometry import se2, se3
+from .path import Path, PathBatch
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Control",
+    "Path",
+    "PathBatch",
+    "System",
+    "__version__",
+    "errors",
+    "se2",
+    "se3",
+    "systems",
+]

@@ -1,0 +1,68 @@
+"""Input checks shared by every public function (internal)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import NegativeDurationError, NonFiniteError, NonPositiveError, ShapeError
+
+
+def _first_bad(a: NDArray[Any], bad: NDArray[np.bool_]) -> str:
+    idx = tuple(int(i) for i in np.argwhere(bad)[0])
+    where = f" at index {idx}" if a.ndim else ""
+    return f"{a[idx] if a.ndim else a.item()!r}{where}"
+
+
+def finite(x: Any, name: str, tail: tuple[int, ...] = ()) -> NDArray[np.float64]:
+    """Return ``x`` as a float64 array whose trailing shape is ``tail``, all finite.
+
+    Raises
+    ------
+    ShapeError
+        If the trailing dimensions are not ``tail``.
+    NonFiniteError
+        If an entry is NaN or inf.
+    """
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be a numeric array, got {x!r}") from exc
+    if tail:
+        if a.ndim < len(tail) or a.shape[a.ndim - len(tail) :] != tail:
+            want = "(..., " + ", ".join(map(str, tail)) + ")"
+            raise ShapeError(f"{name} must have shape {want}, got shape {a.shape}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        raise NonFiniteError(f"{name} must be finite, got {_first_bad(a, bad)}")
+    return a
+
+
+def positive(x: Any, name: str) -> NDArray[np.float64]:
+    """Return ``x`` as a finite float64 array with every entry > 0."""
+    a = finite(x, name)
+    bad = ~(a > 0)
+    if bad.any():
+        raise NonPositiveError(f"{name} must be > 0, got {_first_bad(a, bad)}")
+    return a
+
+
+def durations(x: Any, name: str = "duration") -> NDArray[np.float64]:
+    """Return ``x`` as a finite float64 array with every entry >= 0."""
+    a = finite(x, name)
+    bad = a < 0
+    if bad.any():
+        raise NegativeDurationError(f"{name} must be >= 0, got {_first_bad(a, bad)}")
+    return a
+
+
+def broadcast(*arrays: tuple[str, NDArray[Any], int]) -> tuple[int, ...]:
+    """The common leading shape of arrays given as ``(name, array, n_trailing_dims)``."""
+    shapes = [a.shape[: a.ndim - k] for _, a, k in arrays]
+    try:
+        return tuple(np.broadcast_shapes(*shapes))
+    except ValueError as exc:
+        desc = ", ".join(f"{n} {s}" for (n, _, _), s in zip(arrays, shapes, strict=True))
+        raise ShapeError(f"leading shapes do not broadcast: {desc}") from exc
