@@ -16,7 +16,7 @@ Examples
 >>> p.word, p.length
 ('LS', 2.5707963267948966)
 >>> np.round(p.end(), 12)
-array([0.        , 2.        , 1.57079633])
+array([1.        , 2.        , 1.57079633])
 """
 
 from __future__ import annotations
@@ -43,19 +43,26 @@ def format_word(system: System, names: Sequence[str]) -> str:
 
     Names are concatenated when every control name of the system is one character
     (Dubins ``"LSR"``) and separated by spaces otherwise (``"L+ R-"``). A ``|`` marks a
-    cusp: consecutive controls whose body-origin velocities point in opposite directions
-    (Reeds–Shepp ``"L+ | R- L-"``, diff-drive ``"F|B"``).
+    cusp: consecutive controls whose body-origin velocities point in exactly opposite
+    directions (Reeds–Shepp ``"L+ | R- L-"``, diff-drive ``"F|B"``).
     """
     sep = "" if all(len(n) == 1 for n in system.names) else " "
     out: list[str] = []
     prev: Control | None = None
     for n in names:
         c = system[n]
-        if prev is not None and float(prev.velocity @ c.velocity) < 0:
+        if prev is not None and _is_cusp(prev, c):
             out.append("|")
         out.append(c.name)
         prev = c
     return sep.join(out)
+
+
+def _is_cusp(a: Control, b: Control) -> bool:
+    va, vb = a.velocity, b.velocity
+    dot = float(va @ vb)
+    scale = float(np.linalg.norm(va) * np.linalg.norm(vb))
+    return dot < 0 and abs(abs(dot) - scale) <= 1e-12 * scale
 
 
 def parse_word(system: System, word: str | Sequence[str]) -> tuple[str, ...]:
@@ -444,8 +451,25 @@ class PathBatch:
         return self.shape[0] if self.shape else 1
 
     def end(self) -> Array:
-        """End poses, shape (..., 3) or (..., 4, 4): one vectorized flow per segment slot."""
-        twists = np.vstack([self._system.twists, np.zeros((1, 3 if self._system.dim == 2 else 6))])
+        """End poses, shape (..., 3) or (..., 4, 4).
+
+        Planar batches run a compiled kernel (numba, parallel over paths); spatial batches one
+        vectorized flow per segment slot.
+        """
+        if self._system.dim == 2:
+            from .geometry._kernels import batch_end_se2  # numba: compiled on first use
+
+            k = self._controls.shape[-1]
+            out = np.empty((*self.shape, 3))
+            batch_end_se2(
+                np.ascontiguousarray(self._start).reshape(-1, 3),
+                np.ascontiguousarray(self._controls).reshape(-1, k),
+                np.ascontiguousarray(self._durations).reshape(-1, k),
+                self._system.twists,
+                out.reshape(-1, 3),
+            )
+            return out
+        twists = np.vstack([self._system.twists, np.zeros((1, 6))])
         q = np.array(self._start, dtype=np.float64)
         for j in range(self._controls.shape[-1]):
             q = _flow(self._system.dim, q, twists[self._controls[..., j]], self._durations[..., j])

@@ -14,7 +14,7 @@ Examples
 >>> import numpy as np
 >>> from ksynth import se2
 >>> se2.flow([0, 0, 0], [1, 0, 1], np.pi / 2)        # a quarter of the unit circle
-array([1., 1., 1.57079633])
+array([1.        , 1.        , 1.57079633])
 >>> se2.flow(np.zeros((4, 3)), [1, 0, 0], [1, 2, 3, 4])[:, 0]
 array([1., 2., 3., 4.])
 """

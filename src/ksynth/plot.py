@@ -1,0 +1,98 @@
+"""Drawing paths with matplotlib (the ``plot`` extra). matplotlib is imported on use only."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .errors import DimensionMismatchError
+from .path import Path
+
+__all__ = ["draw_pose", "plot_path"]
+
+# One colour per control, stable across calls (tab10 order).
+_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+            "#7f7f7f", "#bcbd22", "#17becf"]  # fmt: skip
+
+
+def _axes(ax: Any) -> Any:
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots(figsize=(5, 5))
+    return ax
+
+
+def draw_pose(ax: Any, pose: ArrayLike, size: float = 0.3, **kwargs: Any) -> None:
+    """Draw a planar pose as an arrow of length ``size`` along its heading."""
+    x, y, th = (float(v) for v in np.asarray(pose, dtype=float))
+    kw = {"color": "k", "width": 0.012 * size / 0.3, "length_includes_head": True,
+          "head_width": 0.12 * size / 0.3 * 1.5}  # fmt: skip
+    kw.update(kwargs)
+    ax.arrow(x, y, size * np.cos(th), size * np.sin(th), **kw)
+
+
+def plot_path(
+    path: Path,
+    ax: Any = None,
+    *,
+    circles: bool = False,
+    label: str | None = None,
+    pose_size: float | None = None,
+    linewidth: float = 2.0,
+) -> Any:
+    """Draw a planar path, one colour per control, with its start and end poses.
+
+    Parameters
+    ----------
+    path : Path
+        A planar path.
+    ax : matplotlib Axes, optional
+        Drawn into a new figure when omitted.
+    circles : bool
+        Also draw the full turning circle of every rotation segment (dashed).
+    label : str, optional
+        Legend label; defaults to the word and length.
+    pose_size : float, optional
+        Arrow length of the start (green) and end (red) poses; default 6 % of the
+        path's extent.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    if path.dim != 2:
+        raise DimensionMismatchError("plot_path draws planar paths; path is 3-D")
+    ax = _axes(ax)
+    names = path.system.names
+    poses = path.poses()
+    for i, (c, t) in enumerate(path.segments):
+        if t <= 0:
+            continue
+        seg = Path(path.system, poses[i], [(c, t)]).sample()
+        colour = _COLOURS[names.index(c.name) % len(_COLOURS)]
+        ax.plot(seg[:, 0], seg[:, 1], color=colour, lw=linewidth, solid_capstyle="round")
+        body_centre = c.center
+        if circles and body_centre is not None and c.speed > 0:
+            centre = poses[i][:2] + _rot(poses[i][2]) @ body_centre
+            radius = float(np.linalg.norm(body_centre))
+            ang = np.linspace(0, 2 * np.pi, 181)
+            ax.plot(centre[0] + radius * np.cos(ang), centre[1] + radius * np.sin(ang),
+                    color=colour, lw=0.6, ls="--", alpha=0.6)  # fmt: skip
+    if pose_size is None:
+        pts = path.sample()[:, :2]
+        pose_size = 0.06 * max(float(np.ptp(pts, axis=0).max()), 1e-3)
+    draw_pose(ax, path.start, pose_size, color="tab:green")
+    draw_pose(ax, path.end(), pose_size, color="tab:red")
+    text = label if label is not None else f"{path.word}  ({path.length:.4g})"
+    ax.plot([], [], color="k", lw=0, label=text)
+    ax.set_aspect("equal", adjustable="datalim")
+    return ax
+
+
+def _rot(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
