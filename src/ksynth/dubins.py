@@ -1,0 +1,395 @@
+"""Exact shortest paths of the Dubins car, batched and compiled.
+
+The Dubins car moves forward at unit speed with turning radius ``ρ``; its controls are
+``L`` (CCW about the body point ``(0, ρ)``), ``S`` and ``R`` (CW about ``(0, -ρ)``), see
+:func:`ksynth.systems.dubins`. Dubins (1957) showed that a shortest path is one of six
+words, CSC (``LSL, RSR, LSR, RSL``) or CCC (``RLR, LRL``); the closed forms are those of
+Shkel & Lumelsky (2001) and LaValle (2006, §15.3.1), references §4.1, written here as a
+tangent-circle construction in the start frame (see :mod:`ksynth._dubins_kernels`).
+
+Conventions (references §0.1)
+-----------------------------
+* A pose is ``(x, y, θ)``, θ in radians CCW from +x. A query runs ``start → goal``; the
+  answer depends only on ``start⁻¹ ∘ goal`` (left-invariance, references §1.1), and the
+  kernels compute in the start frame, so large coordinates cost no accuracy beyond that
+  of ``goal - start``.
+* Lengths, segment lengths and radii are in the same length unit; the car has unit
+  speed, so a length is also a duration.
+* Word codes index :data:`WORDS` = ``("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")``.
+  Segments are given in execution order; an infeasible word has length ``inf``.
+
+Exactness
+---------
+Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle within
+:data:`ANG_TOL` (``1e-12`` rad) of 0 or 2π is taken as 0, and a straight segment between
+turning circles that coincide to ``1e-12 ρ (1 + |q|/ρ)`` is taken as absent. So start =
+goal gives 0, a goal on the start's turning circle gives exactly the arc, and the goal
+straight ahead gives ``|x|``, while the endpoint moves by at most about ``1e-12 ρ``. The
+Dubins distance is discontinuous (references §5.3): a goal ``1e-9`` to the side of the
+start costs about ``2πρ``; it is not rounded to the straight-line distance.
+
+Ties
+----
+Word ``w`` is tied when its length ``L_w`` satisfies ``L_w <= L* + TIE_RTOL (ρ + L*)``
+with :data:`TIE_RTOL` ``= 1e-10`` (that is ``1e-10 (1 + L*/ρ)`` in radii). All tied words
+are reported in ``ShortestPaths.ties``; the representative ``word`` is the first tied
+word in :data:`WORDS` order. ``length`` is the minimum over the words (the same number
+:func:`distance` returns); ``segments`` are those of the representative, whose sum
+differs from ``length`` by at most the tie tolerance.
+
+Examples
+--------
+>>> from ksynth import dubins
+>>> round(dubins.distance((0, 0, 0), (4, 0, 0)), 12)
+4.0
+>>> sp = dubins.shortest([0, 0, 0], [[0, 1, 0], [-4, 0, 0]])
+>>> [sp.word_names[w] for w in sp.word]
+['LSL', 'LSL']
+>>> sp.ties[0].tolist()
+[True, True, False, False, False, False]
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _validate, systems
+from ._closed_form import ShortestPaths
+from .controls import System
+from .errors import ShapeError
+from .path import Path
+
+__all__ = [
+    "ANG_TOL",
+    "TIE_RTOL",
+    "WORDS",
+    "all_words",
+    "distance",
+    "shortest",
+    "shortest_path",
+]
+
+#: The six Dubins words, in the order of the word codes and of :func:`all_words`.
+WORDS: tuple[str, ...] = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
+#: Relative tie tolerance: ``L_w <= L* + TIE_RTOL * (radius + L*)`` counts as tied.
+TIE_RTOL = 1e-10
+#: Reduced angles (radians) within this of 0 or 2π are taken as 0.
+ANG_TOL = 1e-12
+
+Array = NDArray[np.float64]
+
+_kernels: ModuleType | None = None
+
+
+def _k() -> ModuleType:
+    """The numba kernels, imported (and loaded from numba's cache) on first use."""
+    global _kernels
+    if _kernels is None:
+        from . import _dubins_kernels
+
+        _kernels = _dubins_kernels
+    return _kernels
+
+
+@lru_cache(maxsize=64)
+def _system(radius: float) -> System:
+    """``systems.dubins(radius)``, cached (a :class:`System` is immutable)."""
+    return systems.dubins(radius)
+
+
+def _prepare(
+    start: ArrayLike, goal: ArrayLike, radius: ArrayLike
+) -> tuple[tuple[int, ...], Array, Array, Array, Array, Array, Array]:
+    """Validate, broadcast, and flatten to contiguous ``(n, 3), (n, 3), (n,)``.
+
+    Returns the leading shape, the broadcast (read-only views of the) inputs, and the
+    flat contiguous copies handed to a kernel.
+    """
+    st = _validate.finite(start, "start", (3,))
+    gl = _validate.finite(goal, "goal", (3,))
+    rho = _validate.positive(radius, "radius")
+    lead = _validate.broadcast(("start", st, 1), ("goal", gl, 1), ("radius", rho, 0))
+    st_b = np.broadcast_to(st, (*lead, 3))
+    gl_b = np.broadcast_to(gl, (*lead, 3))
+    rho_b = np.broadcast_to(rho, lead)
+    n = math.prod(lead)
+    st_f = np.ascontiguousarray(st_b.reshape(n, 3))
+    gl_f = np.ascontiguousarray(gl_b.reshape(n, 3))
+    rho_f = np.ascontiguousarray(rho_b.reshape(n))
+    return lead, st_b, gl_b, rho_b, st_f, gl_f, rho_f
+
+
+def _scalar_query(
+    start: Any, goal: Any, radius: Any
+) -> tuple[float, float, float, float, float, float, float] | None:
+    """The seven floats of a single query, or None when the slow path must decide."""
+    if isinstance(radius, np.ndarray) and radius.ndim != 0:
+        return None
+    for a in (start, goal):
+        if isinstance(a, np.ndarray) and a.shape != (3,):
+            return None
+    try:
+        x0, y0, t0 = start
+        x1, y1, t1 = goal
+        q = (float(x0), float(y0), float(t0), float(x1), float(y1), float(t1), float(radius))
+    except (TypeError, ValueError):
+        return None
+    if not all(map(math.isfinite, q)) or not q[6] > 0:
+        return None
+    return q
+
+
+def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
+    """Length of the shortest Dubins path from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (..., 3)
+        Poses ``(x, y, θ)``, θ in radians CCW from +x.
+    radius : float or array_like, shape (...)
+        Turning radius ρ > 0. ``start``, ``goal`` and ``radius`` broadcast together over
+        the leading dimensions.
+
+    Returns
+    -------
+    float or ndarray of float64, shape (...)
+        Shortest lengths (length units). A Python ``float`` when the broadcast leading
+        shape is ``()``.
+
+    Raises
+    ------
+    ShapeError
+        If ``start`` or ``goal`` is not ``(..., 3)`` or the shapes do not broadcast.
+    NonFiniteError
+        If an entry is NaN or inf.
+    NonPositiveError
+        If a radius is <= 0.
+
+    Notes
+    -----
+    The minimum over the six words of Shkel & Lumelsky (2001) / LaValle (2006, §15.3.1),
+    references §4.1. Words whose lower bound (straight part plus the net turn, or
+    ``π + 2 acos(|w|/4)`` for CCC) exceeds the best length found are skipped; the result
+    equals ``all_words(...).min(-1)`` exactly.
+
+    Examples
+    --------
+    >>> from ksynth import dubins
+    >>> import numpy as np
+    >>> round(dubins.distance((0, 0, 0), (np.sin(1), 1 - np.cos(1), 1)), 12)
+    1.0
+    >>> dubins.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0]], radius=1.0).round(6)
+    array([ 4.      , 10.283185])
+    """
+    q = _scalar_query(start, goal, radius)
+    if q is not None:
+        return float(_k().distance_scalar(*q))
+    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    out = np.empty(rho.shape[0])
+    _k().distance_kernel(st, gl, rho, out)
+    if not lead:
+        return float(out[0])
+    return out.reshape(lead)
+
+
+def all_words(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Array:
+    """Length of every Dubins word from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (..., 3)
+        Poses ``(x, y, θ)``.
+    radius : float or array_like, shape (...)
+        Turning radius ρ > 0; broadcasts with the leading dimensions.
+
+    Returns
+    -------
+    ndarray of float64, shape (..., 6)
+        Lengths (length units) in :data:`WORDS` order ``LSL, RSR, LSR, RSL, RLR, LRL``;
+        ``inf`` where a word does not exist (LSR/RSL when the circles overlap, CCC when
+        they are more than ``4ρ`` apart).
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, NonPositiveError
+        As :func:`distance`.
+
+    Notes
+    -----
+    Formulas of references §4.1 (Shkel & Lumelsky 2001; LaValle 2006 §15.3.1). For CCC
+    the root with the middle arc in ``[π, 2π]`` is taken (the only one that can be
+    optimal).
+
+    Examples
+    --------
+    >>> from ksynth import dubins
+    >>> dubins.all_words((-3, -1.5, 0), (0, 0, 0)).round(6)
+    array([ 9.637287,  9.637287,  3.396237, 15.89289 ,  8.588085,  8.588085])
+    >>> dubins.all_words((0, 0, 0), [[4, 0, 0], [0, 0, 0]]).shape
+    (2, 6)
+    """
+    lens, _ = _all_words_segments(start, goal, radius)
+    return lens
+
+
+def _all_words_segments(
+    start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0
+) -> tuple[Array, Array]:
+    """Lengths ``(..., 6)`` and segments ``(..., 6, 3)`` of every word (internal, tests).
+
+    Segments are in length units and execution order; an infeasible word has length
+    ``inf`` and segments 0.
+    """
+    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    n = rho.shape[0]
+    lens = np.empty((n, 6))
+    segs = np.empty((n, 6, 3))
+    _k().all_words_kernel(st, gl, rho, lens, segs)
+    return lens.reshape((*lead, 6)), segs.reshape((*lead, 6, 3))
+
+
+def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> ShortestPaths:
+    """Shortest Dubins paths for a batch of queries.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (..., 3)
+        Poses ``(x, y, θ)``.
+    radius : float or array_like, shape (...)
+        Turning radius ρ > 0; broadcasts with the leading dimensions.
+
+    Returns
+    -------
+    ShortestPaths
+        ``word`` (int8 codes into :data:`WORDS`, shape (...)), ``word_names`` (=
+        :data:`WORDS`), ``segments`` (shape (..., 3), lengths >= 0 in length units, in
+        execution order), ``length`` (shape (...), equal to :func:`distance`), ``ties``
+        (bool, shape (..., 6): words within the tie tolerance of the module docstring;
+        ``word`` is the first of them in :data:`WORDS` order), and ``.path(i)``.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, NonPositiveError
+        As :func:`distance`.
+
+    Notes
+    -----
+    All six words of references §4.1 (Shkel & Lumelsky 2001; LaValle 2006 §15.3.1) are
+    evaluated for every query, so ``ties`` is complete.
+
+    Examples
+    --------
+    >>> from ksynth import dubins
+    >>> sp = dubins.shortest((0, 0, 0), (0, 0, 3.141592653589793))
+    >>> sp.tie_names()
+    ('RLR', 'LRL')
+    >>> sp.path().word
+    'RLR'
+    >>> sp = dubins.shortest([[-3, -1.5, 0], [-6, -3, 0]], (0, 0, 0), radius=[1.0, 2.0])
+    >>> [sp.word_names[w] for w in sp.word], sp.length.round(4).tolist()
+    (['LSR', 'LSR'], [3.3962, 6.7925])
+    """
+    lead, st_b, gl_b, rho_b, st, gl, rho = _prepare(start, goal, radius)
+    n = rho.shape[0]
+    word = np.empty(n, dtype=np.int8)
+    segs = np.empty((n, 3))
+    length = np.empty(n)
+    ties = np.empty((n, 6), dtype=np.bool_)
+    _k().shortest_kernel(st, gl, rho, word, segs, length, ties)
+    return ShortestPaths(
+        start=st_b,
+        goal=gl_b,
+        radius=rho_b,
+        word=word.reshape(lead),
+        word_names=WORDS,
+        segments=segs.reshape((*lead, 3)),
+        length=length.reshape(lead),
+        ties=ties.reshape((*lead, 6)),
+        _letters=WORDS,
+        _system=_system,
+        _gear=False,
+    )
+
+
+def _fast_path(
+    system: System, start: Array, names: list[str], durs: list[float], word: str
+) -> Path:
+    """A :class:`Path` from trusted parts (known controls, durations >= 0, start (3,)).
+
+    Equivalent to ``Path(system, start, list(zip(names, durs)), meta=...)`` but skips the
+    per-segment validation, which dominates the latency of :func:`shortest_path`.
+    """
+    p = Path.__new__(Path)
+    st = np.array(start, dtype=np.float64)
+    st.flags.writeable = False
+    d = np.array(durs, dtype=np.float64)
+    d.flags.writeable = False
+    by_name = {c.name: c for c in system.controls}
+    object.__setattr__(p, "_system", system)
+    object.__setattr__(p, "_start", st)
+    object.__setattr__(p, "_controls", tuple(by_name[n] for n in names))
+    object.__setattr__(p, "_durations", d)
+    object.__setattr__(p, "_meta", {"method": "analytic", "word": word})
+    return p
+
+
+def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Path:
+    """The shortest Dubins path of one query, as a :class:`~ksynth.Path`.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (3,)
+        Poses ``(x, y, θ)``.
+    radius : float
+        Turning radius ρ > 0.
+
+    Returns
+    -------
+    Path
+        Segments ``(letter, length)`` of the representative optimal word (zero-length
+        segments dropped; ``meta["word"]`` is the full word). Its exact ``end()`` reaches
+        ``goal`` to rounding (about ``1e-12 (ρ + length)``).
+
+    Raises
+    ------
+    ShapeError
+        If ``start`` or ``goal`` is not a single pose ``(3,)``, or ``radius`` not a scalar.
+    NonFiniteError, NonPositiveError
+        As :func:`distance`.
+
+    Examples
+    --------
+    >>> from ksynth import dubins
+    >>> p = dubins.shortest_path((0, 0, 0), (0, 2, 3.141592653589793))  # a half turn
+    >>> p.word, p.meta["word"], p.length
+    ('L', 'LSL', 3.141592653589793)
+    >>> p = dubins.shortest_path((0, 0, 0), (3, -1.5, 0))
+    >>> p.word, round(p.length, 6), p.end().round(12).tolist()
+    ('RSL', 3.396237, [3.0, -1.5, 0.0])
+    """
+    fast = _scalar_query(start, goal, radius)
+    if fast is not None:
+        q: tuple[float, ...] = fast
+    else:
+        lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+        if lead:
+            raise ShapeError(
+                f"shortest_path takes one query: start (3,), goal (3,), scalar radius; "
+                f"the leading shape is {lead} (use shortest() for batches)"
+            )
+        q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
+    w, t, p, s, _, _ = _k().shortest_scalar(*q)
+    word = WORDS[w]
+    names: list[str] = []
+    durs: list[float] = []
+    for letter, d in zip(word, (t, p, s), strict=True):
+        if d != 0.0:
+            names.append(letter)
+            durs.append(d)
+    return _fast_path(_system(q[6]), np.array(q[:3]), names, durs, word)
