@@ -1,0 +1,520 @@
+"""Switching curves of a synthesis slice: located by root finding, typed, traced.
+
+Three kinds of boundary (references §5.1):
+
+``cut``
+    Two different optimal paths have equal length; the value is continuous with a kink.
+    The tangent is perpendicular to ``k_a - k_b`` because ``∇_p T = -k`` on each side
+    (references §2.9). Traced by a predictor along that tangent and a Newton corrector on
+    ``L_a - L_b = 0``.
+``jump``
+    The optimal length is discontinuous: the optimal word on one side stops existing (its
+    circles become tangent, a segment reaches a bound). Dubins has these; Reeds–Shepp does
+    not.
+``degenerate``
+    The value is continuous and the optimal paths of both sides converge to the *same*
+    path on the curve: a segment shrinks to zero length (for example the Dubins ``S`` ray
+    on the negative x axis, where ``RSL`` and ``LSR`` both become ``S``). This widens the
+    seed paper's "same word, a segment passes through zero" to the case where the two
+    sides' words differ only by the vanishing segment.
+
+Points are located on every grid edge whose end labels differ, by bisection on the sign of
+``min_{w∈A} L_w - min_{w∈B} L_w`` (the two sides' word sets ``A`` and ``B``), 52 halvings, so
+to about ``1e-15`` of the grid step; lengths are the exact closed forms.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .oracle import TIE_RTOL
+
+Array = NDArray[np.float64]
+
+__all__ = ["JUMP_RTOL", "SwitchingCurve"]
+
+#: A boundary is a ``jump`` when the optimal length changes by more than
+#: ``JUMP_RTOL (1 + T)`` across the located point.
+JUMP_RTOL = 1e-7
+#: Two reduced paths are the same path when their segments agree to this (length units).
+#: Loose on purpose: where a segment vanishes its length grows like the square root of the
+#: distance to the curve, so a point located to 1e-12 can leave segments of about 1e-6.
+SAME_PATH_TOL = 1e-4
+KINDS = ("cut", "jump", "degenerate")
+
+
+@dataclass(frozen=True, eq=False)
+class SwitchingCurve:
+    """A switching curve on a synthesis slice.
+
+    Attributes
+    ----------
+    kind : {"cut", "jump", "degenerate"}
+        See the module docstring.
+    sides : tuple of two frozensets of str
+        The optimal word, or tie class, on each side.
+    points : ndarray, shape (N, 2)
+        Points of the curve in order, each located to <= 1e-8 (bisection or Newton on the
+        exact lengths).
+    tangents : ndarray, shape (N, 2)
+        Unit tangents: perpendicular to ``k_a - k_b`` for a cut curve, finite differences
+        of ``points`` otherwise.
+    traced : bool
+        True when the points come from predictor–corrector tracing (cut curves), False
+        when they are the grid-edge crossings.
+    """
+
+    kind: str
+    sides: tuple[frozenset[str], frozenset[str]]
+    points: Array = field(repr=False)
+    tangents: Array = field(repr=False)
+    traced: bool = False
+
+    def __repr__(self) -> str:
+        a, b = ("=".join(sorted(s)) for s in self.sides)
+        return f"SwitchingCurve({self.kind!r}, {a} | {b}, {len(self.points)} points)"
+
+
+# ----------------------------------------------------------------------------------------
+# Locating crossings on grid edges
+
+
+@dataclass
+class Crossings:
+    """Located crossings of grid edges (internal)."""
+
+    points: Array  # (n, 2)
+    kind: NDArray[np.int8]  # index into KINDS, -1 unresolved
+    side_a: NDArray[np.uint64]  # word bitmask of the tie class on the first node's side
+    side_b: NDArray[np.uint64]
+    word_a: NDArray[np.intp]  # best word of each side at the point
+    word_b: NDArray[np.intp]
+    squares: NDArray[np.intp]  # (n, 2): flat indices of the two grid squares sharing the edge
+
+
+LengthsSegments = Callable[[Array], tuple[Array, Array]]
+SamePath = Callable[[Array, NDArray[np.intp], Array, NDArray[np.intp], Array], NDArray[np.bool_]]
+
+
+def _bits(mask: NDArray[np.bool_]) -> NDArray[np.uint64]:
+    w = np.arange(mask.shape[-1], dtype=np.uint64)
+    return (mask.astype(np.uint64) << w).sum(axis=-1, dtype=np.uint64)
+
+
+def tied(lens: Array) -> NDArray[np.bool_]:
+    """Words within the tie tolerance of the optimum, ``(..., W)``."""
+    best = lens.min(axis=-1, keepdims=True)
+    return lens <= best + TIE_RTOL * (1.0 + best)
+
+
+def boundary_labels(tie: NDArray[np.intp], codes: NDArray[np.uint64]) -> NDArray[np.intp]:
+    """Node labels for locating boundaries.
+
+    A node whose tie class strictly contains a 4-neighbour's class lies on a measure-zero
+    tie set (a curve sampled exactly, such as a grid node on a circle); it takes that
+    neighbour's class (left, right, below, above first), so the curve is located between
+    the two regions it separates.
+    """
+    code = codes[tie]
+    out = tie.copy()
+    done = np.zeros(tie.shape, dtype=bool)
+    pad = np.pad(code, 1, constant_values=0)
+    padt = np.pad(tie, 1, constant_values=-1)
+    ny, nx = tie.shape
+    for dj, di in ((0, -1), (0, 1), (-1, 0), (1, 0)):
+        nb = pad[1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx]
+        nbt = padt[1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx]
+        sub = (nbt >= 0) & (nb != code) & ((nb & code) == nb) & ~done
+        out[sub] = nbt[sub]
+        done |= sub
+    return out
+
+
+def locate(
+    lengths_segments: LengthsSegments,
+    theta: float,
+    x: Array,
+    y: Array,
+    tie: NDArray[np.intp],
+    classes: list[NDArray[np.bool_]],
+    same_path: SamePath,
+) -> Crossings:
+    """Locate and type every boundary crossing of the node grid.
+
+    ``classes[j]`` is the boolean word mask of tie class ``j``; ``tie (ny, nx)`` the class
+    of each node. ``same_path(starts, wa, sa, wb, sb)`` says whether word ``wa`` with
+    segments ``sa`` and word ``wb`` with ``sb`` are the same path once zero segments are
+    dropped.
+    """
+    ny, nx = tie.shape
+    masks = np.array(classes)  # (n_classes, W)
+    p0, p1, ia, ib, sq = [], [], [], [], []
+    jj, ii = np.nonzero(tie[:, :-1] != tie[:, 1:])  # horizontal edges (j, i)-(j, i+1)
+    p0.append(np.stack([x[ii], y[jj]], -1))
+    p1.append(np.stack([x[ii + 1], y[jj]], -1))
+    ia.append(tie[jj, ii])
+    ib.append(tie[jj, ii + 1])
+    # squares are indexed by their lower-left node (j, i) in a (ny-1, nx-1) array; -1 = none
+    below = np.where(jj > 0, (jj - 1) * (nx - 1) + ii, -1)
+    above = np.where(jj < ny - 1, jj * (nx - 1) + ii, -1)
+    sq.append(np.stack([below, above], -1))
+    jj, ii = np.nonzero(tie[:-1, :] != tie[1:, :])  # vertical edges (j, i)-(j+1, i)
+    p0.append(np.stack([x[ii], y[jj]], -1))
+    p1.append(np.stack([x[ii], y[jj + 1]], -1))
+    ia.append(tie[jj, ii])
+    ib.append(tie[jj + 1, ii])
+    left = np.where(ii > 0, jj * (nx - 1) + ii - 1, -1)
+    right = np.where(ii < nx - 1, jj * (nx - 1) + ii, -1)
+    sq.append(np.stack([left, right], -1))
+    ca, cb = np.concatenate(ia), np.concatenate(ib)
+    return locate_edges(
+        lengths_segments, theta, np.concatenate(p0), np.concatenate(p1),
+        masks[ca], masks[cb], np.concatenate(sq), same_path,
+    )  # fmt: skip
+
+
+def locate_edges(
+    lengths_segments: LengthsSegments,
+    theta: float,
+    a0: Array,
+    a1: Array,
+    ma: NDArray[np.bool_],
+    mb: NDArray[np.bool_],
+    squares: NDArray[np.intp],
+    same_path: SamePath,
+    refine: int = 16,
+) -> Crossings:
+    """Locate the change of label along edges ``a0 → a1`` whose end labels are ``ma``, ``mb``.
+
+    Bisection (52 halvings) on the sign of ``min_{A∖B} L - min_{B∖A} L``. A crossing is
+    *resolved* when the two side words are optimal on their sides of the point; then it is
+    a ``jump`` if the optimal length changes by more than ``JUMP_RTOL (1 + T)`` between
+    probes ``1e-10`` of the edge on either side, and by at least half as much as between
+    probes ``1e-6`` away (a vanishing segment makes the length vary like a square root,
+    steeply but continuously), ``degenerate`` if the two sides' paths are the same path there, and ``cut``
+    otherwise. An unresolved edge (two boundaries inside it) is sampled at ``refine + 1``
+    points and its sub-edges are located once more; what is still unresolved keeps kind -1.
+    """
+    n = len(a0)
+    if n == 0:
+        e = np.zeros(0, dtype=np.intp)
+        u = np.zeros(0, dtype=np.uint64)
+        return Crossings(
+            np.zeros((0, 2)), np.zeros(0, np.int8), u, u, e, e, np.zeros((0, 2), np.intp)
+        )
+    only_a, only_b = ma & ~mb, mb & ~ma
+
+    def starts(t: Array) -> Array:
+        p = a0 + t[:, None] * (a1 - a0)
+        return np.concatenate([p, np.full((n, 1), theta)], axis=1)
+
+    def side_min(lens: Array, m: NDArray[np.bool_]) -> Array:
+        return np.where(m, lens, np.inf).min(axis=1)
+
+    # Where one class contains the other, the superset node lies on a measure-zero tie set
+    # (e.g. the S ray sampled exactly): the crossing is that node.
+    nested = ~only_a.any(axis=1) | ~only_b.any(axis=1)
+    lo, hi = np.zeros(n), np.ones(n)
+    for _ in range(52):
+        mid = 0.5 * (lo + hi)
+        lens, _ = lengths_segments(starts(mid))
+        a_side = side_min(lens, only_a) <= side_min(lens, only_b)
+        lo = np.where(a_side, mid, lo)
+        hi = np.where(a_side, hi, mid)
+    t_star = np.where(nested, np.where(~only_a.any(axis=1), 0.0, 1.0), 0.5 * (lo + hi))
+    lo = np.where(nested, t_star, lo)
+    hi = np.where(nested, t_star, hi)
+
+    lens_lo, segs_lo = lengths_segments(starts(lo))
+    lens_hi, segs_hi = lengths_segments(starts(hi))
+    best_lo, best_hi = lens_lo.min(axis=1), lens_hi.min(axis=1)
+    # the best word of each side, on its own side of the point
+    wa = np.where(ma, lens_lo, np.inf).argmin(axis=1)
+    wb = np.where(mb, lens_hi, np.inf).argmin(axis=1)
+    rows = np.arange(n)
+    ta, tb = lens_lo[rows, wa], lens_hi[rows, wb]
+    scale = 1.0 + np.minimum(best_lo, best_hi)
+    resolved = (ta <= best_lo + 1e-6 * scale) & (tb <= best_hi + 1e-6 * scale)
+    # A jump keeps its size as the probes close in; a square-root singularity (a segment
+    # vanishing) shrinks like the square root of their distance.
+    near = _probe(lengths_segments, starts, lo, hi, 1e-10)
+    far = _probe(lengths_segments, starts, lo, hi, 1e-6)
+    jump = (near > JUMP_RTOL * scale) & (near > 0.5 * far)
+    same = same_path(starts(t_star), wa, segs_lo[rows, wa], wb, segs_hi[rows, wb])
+    kind = np.full(n, -1, dtype=np.int8)
+    kind[resolved & jump] = 1
+    kind[resolved & ~jump & same] = 2
+    kind[resolved & ~jump & ~same] = 0
+    # Report the end of the bracket where the two sides' lengths agree best: they differ
+    # only where a side's word stops existing exactly at the point.
+    gap_lo = np.abs(side_min(lens_lo, ma) - side_min(lens_lo, mb))
+    gap_hi = np.abs(side_min(lens_hi, ma) - side_min(lens_hi, mb))
+    t_rep = np.where(nested, t_star, np.where(gap_lo <= gap_hi, lo, hi))
+    pts = a0 + t_rep[:, None] * (a1 - a0)
+    out = Crossings(pts, kind, _bits(ma), _bits(mb), wa, wb, squares)
+    bad = np.flatnonzero(~resolved)
+    if refine and len(bad):
+        out = _merge(out, _refine(lengths_segments, theta, a0[bad], a1[bad], squares[bad],
+                                  same_path, refine), keep=resolved)  # fmt: skip
+    return out
+
+
+def _probe(
+    lengths_segments: LengthsSegments,
+    starts: Callable[[Array], Array],
+    lo: Array,
+    hi: Array,
+    delta: float,
+) -> Array:
+    """``|T*(lo - δ) - T*(hi + δ)|`` along the edges (``t`` clipped to [0, 1])."""
+    a, _ = lengths_segments(starts(np.clip(lo - delta, 0.0, 1.0)))
+    b, _ = lengths_segments(starts(np.clip(hi + delta, 0.0, 1.0)))
+    return np.abs(a.min(axis=1) - b.min(axis=1))
+
+
+def _refine(
+    lengths_segments: LengthsSegments,
+    theta: float,
+    a0: Array,
+    a1: Array,
+    squares: NDArray[np.intp],
+    same_path: SamePath,
+    m: int,
+) -> Crossings:
+    """Split unresolved edges at ``m + 1`` samples and locate the label changes between them."""
+    t = np.linspace(0.0, 1.0, m + 1)
+    n = len(a0)
+    p = a0[:, None, :] + t[None, :, None] * (a1 - a0)[:, None, :]  # (n, m+1, 2)
+    st = np.concatenate([p, np.full((n, m + 1, 1), theta)], axis=-1)
+    lens, _ = lengths_segments(st.reshape(-1, 3))
+    tm = tied(lens).reshape(n, m + 1, -1)
+    change = np.any(tm[:, :-1] != tm[:, 1:], axis=-1)  # (n, m)
+    e, k = np.nonzero(change)
+    return locate_edges(
+        lengths_segments, theta, p[e, k], p[e, k + 1], tm[e, k], tm[e, k + 1], squares[e],
+        same_path, refine=0,
+    )  # fmt: skip
+
+
+def _merge(a: Crossings, b: Crossings, keep: NDArray[np.bool_]) -> Crossings:
+    return Crossings(
+        np.concatenate([a.points[keep], b.points]),
+        np.concatenate([a.kind[keep], b.kind]),
+        np.concatenate([a.side_a[keep], b.side_a]),
+        np.concatenate([a.side_b[keep], b.side_b]),
+        np.concatenate([a.word_a[keep], b.word_a]),
+        np.concatenate([a.word_b[keep], b.word_b]),
+        np.concatenate([a.squares[keep], b.squares]),
+    )
+
+
+# ----------------------------------------------------------------------------------------
+# Chaining crossings into curves
+
+
+def chains(cr: Crossings) -> list[NDArray[np.intp]]:
+    """Group crossings of one (kind, sides) into ordered chains through shared grid squares."""
+    groups: dict[tuple[int, int, int], list[int]] = {}  # (kind, side bits, side bits)
+    for i in range(len(cr.points)):
+        if cr.kind[i] < 0:
+            continue
+        a, b = sorted((int(cr.side_a[i]), int(cr.side_b[i])))
+        groups.setdefault((int(cr.kind[i]), a, b), []).append(i)
+    out: list[NDArray[np.intp]] = []
+    for members in groups.values():
+        by_square: dict[int, list[int]] = {}
+        for i in members:
+            for s in cr.squares[i]:
+                if s >= 0:
+                    by_square.setdefault(int(s), []).append(i)
+        nbr: dict[int, list[int]] = {i: [] for i in members}
+        for ids in by_square.values():
+            if len(ids) == 2:
+                u, v = ids
+                nbr[u].append(v)
+                nbr[v].append(u)
+            elif len(ids) > 2:  # saddle or triple point: link nearest pairs
+                pts = cr.points[ids]
+                d = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+                np.fill_diagonal(d, np.inf)
+                used: set[int] = set()
+                for flat in np.argsort(d, axis=None):
+                    r, c = divmod(int(flat), len(ids))
+                    if r in used or c in used or r >= c:
+                        continue
+                    used |= {r, c}
+                    nbr[ids[r]].append(ids[c])
+                    nbr[ids[c]].append(ids[r])
+        seen: set[int] = set()
+        # start chains at ends (degree 1) first, then close loops
+        order = sorted(members, key=lambda i: len(nbr[i]))
+        for s in order:
+            if s in seen:
+                continue
+            chain = [s]
+            seen.add(s)
+            cur = s
+            while True:
+                nxt = [v for v in nbr[cur] if v not in seen]
+                if not nxt:
+                    break
+                cur = nxt[0]
+                chain.append(cur)
+                seen.add(cur)
+            out.append(np.array(chain, dtype=np.intp))
+    return out
+
+
+def polyline_tangents(points: Array) -> Array:
+    """Unit tangents of a polyline by central differences (one-sided at the ends)."""
+    if len(points) < 2:
+        return np.full_like(points, np.nan)
+    d = np.gradient(points, axis=0)
+    nrm = np.linalg.norm(d, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return d / nrm
+
+
+# ----------------------------------------------------------------------------------------
+# Tracing cut curves
+
+WordK = Callable[[Array, NDArray[np.intp]], Array]
+Lengths = Callable[[Array], Array]
+
+
+def cut_normal(word_k: WordK, p: Array, wa: NDArray[np.intp], wb: NDArray[np.intp]) -> Array:
+    """``k_a - k_b`` at start positions ``p (n, 2)``: the normal of a cut curve.
+
+    ``∇_p L_w = -k_w`` for each word (references §2.9), so on ``L_a = L_b`` the normal is
+    along ``k_a - k_b`` and the tangent perpendicular to it.
+    """
+    return word_k(p, wa) - word_k(p, wb)
+
+
+def newton_cut(
+    lengths: Lengths,
+    word_k: WordK,
+    q: Array,
+    wa: NDArray[np.intp],
+    wb: NDArray[np.intp],
+    iterations: int = 8,
+) -> tuple[Array, NDArray[np.bool_]]:
+    """Newton on ``f = L_a - L_b`` along the normal ``k_a - k_b`` (vectorized over points).
+
+    ``∇f = -(k_a - k_b)``, so the step is ``q ← q + f (k_a - k_b)/|k_a - k_b|²``. Returns the
+    corrected points and which converged to ``|f| <= 1e-12 (1 + L_a)``.
+    """
+    rows = np.arange(len(q))
+    ok = np.zeros(len(q), dtype=bool)
+    for _ in range(iterations):
+        lens = lengths(q)
+        la, lb = lens[rows, wa], lens[rows, wb]
+        f = la - lb
+        ok = np.isfinite(f) & (np.abs(f) <= 1e-12 * (1 + np.abs(la)))
+        if ok.all():
+            break
+        g = cut_normal(word_k, q, wa, wb)
+        gg = np.einsum("ij,ij->i", g, g)
+        step = np.where((gg > 1e-18) & np.isfinite(f) & ~ok, f / np.where(gg > 0, gg, 1.0), 0.0)
+        q = q + step[:, None] * np.nan_to_num(g)
+    return q, ok
+
+
+def densify_cut(
+    lengths: Lengths, word_k: WordK, points: Array, wa: int, wb: int
+) -> tuple[Array, NDArray[np.bool_]]:
+    """Insert a traced point between consecutive points of a cut curve.
+
+    From each point a predictor step of half the gap along the tangent ``⊥ (k_a - k_b)``,
+    oriented toward the next point, then :func:`newton_cut`. Points that do not converge,
+    or land where a third word is strictly shorter, are left out.
+
+    Returns the interleaved points and a mask of which are traced (True) or grid-located.
+    """
+    n = len(points)
+    if n < 2:
+        return points, np.zeros(n, dtype=bool)
+    p = points[:-1]
+    gap = points[1:] - p
+    ia = np.full(n - 1, wa, dtype=np.intp)
+    ib = np.full(n - 1, wb, dtype=np.intp)
+    nrm = cut_normal(word_k, p, ia, ib)
+    t = np.stack([-nrm[:, 1], nrm[:, 0]], -1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t /= np.linalg.norm(t, axis=1, keepdims=True)
+    t *= np.sign(np.einsum("ij,ij->i", t, gap))[:, None]
+    q = p + 0.5 * np.linalg.norm(gap, axis=1)[:, None] * t
+    q, ok = newton_cut(lengths, word_k, q, ia, ib)
+    lens = lengths(q)
+    rows = np.arange(n - 1)
+    pair = np.minimum(lens[rows, wa], lens[rows, wb])
+    ok &= lens.min(axis=1) >= pair - 10 * TIE_RTOL * (1 + pair)
+    # keep a traced point only if it lies between its neighbours
+    ok &= np.linalg.norm(q - p, axis=1) < np.linalg.norm(gap, axis=1)
+    out = [points[:1]]
+    traced = [np.zeros(1, dtype=bool)]
+    for i in range(n - 1):
+        if ok[i]:
+            out.append(q[i : i + 1])
+            traced.append(np.ones(1, dtype=bool))
+        out.append(points[i + 1 : i + 2])
+        traced.append(np.zeros(1, dtype=bool))
+    return np.concatenate(out), np.concatenate(traced)
+
+
+def trace_cut(
+    lengths: Lengths,
+    word_k: WordK,
+    wa: int,
+    wb: int,
+    seed: Array,
+    direction: Array,
+    step: float,
+    extent: tuple[float, float, float, float],
+    max_points: int = 100_000,
+) -> Array:
+    """Follow the cut curve ``L_a = L_b`` from ``seed`` (on it) by predictor–corrector.
+
+    Predictor: a step of ``step`` along the tangent ``⊥ (k_a - k_b)``, oriented like
+    ``direction`` and then like the last step. Corrector: :func:`newton_cut`. Stops when
+    the trace leaves ``extent``, when another word becomes strictly shorter than ``a`` and
+    ``b`` (a triple point), or when Newton fails.
+
+    Parameters
+    ----------
+    lengths : callable
+        ``lengths(p (n, 2)) -> (n, W)``: word lengths at start positions ``p``.
+    word_k : callable
+        ``word_k(p (n, 2), w (n,)) -> k (n, 2)``: the multiplier ``k`` of word ``w``'s path.
+
+    Returns
+    -------
+    ndarray, shape (N, 2)
+        The traced points, ``seed`` first.
+    """
+    xmin, xmax, ymin, ymax = extent
+    ia, ib = np.array([wa], dtype=np.intp), np.array([wb], dtype=np.intp)
+    p = np.asarray(seed, dtype=float).reshape(1, 2)
+    pts = [p[0]]
+    d_prev = np.asarray(direction, dtype=float)
+    for _ in range(max_points):
+        nrm = cut_normal(word_k, p, ia, ib)[0]
+        if not np.all(np.isfinite(nrm)) or np.linalg.norm(nrm) < 1e-9:
+            break
+        t = np.array([-nrm[1], nrm[0]]) / np.linalg.norm(nrm)
+        if t @ d_prev < 0:
+            t = -t
+        q, ok = newton_cut(lengths, word_k, p + step * t, ia, ib)
+        if not ok[0] or not (xmin <= q[0, 0] <= xmax and ymin <= q[0, 1] <= ymax):
+            break
+        lens = lengths(q)[0]
+        if lens.min() < min(lens[wa], lens[wb]) - 10 * TIE_RTOL * (1 + lens[wa]):
+            break
+        d_prev = q[0] - p[0]
+        p = q
+        pts.append(q[0])
+    return np.array(pts)

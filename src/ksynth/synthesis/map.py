@@ -1,0 +1,367 @@
+"""Control synthesis on an orientation slice: :func:`synthesis` and :class:`SynthesisMap`.
+
+Convention (references §0.1, §5.1; the seed paper; Bui et al. 1994; Souères & Laumond
+1996): the **goal is the origin with heading 0**, the start heading θ is fixed, and the
+start position ``(x, y)`` varies over a grid. A cell's label is the optimal word from that
+start, or the *tie class* (set of words) reaching the optimum within
+:data:`~ksynth.synthesis.oracle.TIE_RTOL`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import _validate
+from ..controls import System
+from ..errors import DomainError, ShapeError
+from ..path import Path
+from . import curves as _curves
+from .oracle import ClosedForm, multipliers
+from .regions import Region, mask_polygons
+
+Array = NDArray[np.float64]
+
+__all__ = ["CONVENTION", "SynthesisMap", "synthesis"]
+
+CONVENTION = "goal at the origin with heading 0; start (x, y, θ) varies"
+
+
+@dataclass(frozen=True, eq=False)
+class SynthesisMap:
+    """The control synthesis of a system on one orientation slice.
+
+    Attributes
+    ----------
+    system : System
+    theta : float
+        Start heading of the slice (radians); the goal is ``(0, 0, 0)``.
+    x : ndarray, shape (nx,)
+    y : ndarray, shape (ny,)
+        Grid of start positions; arrays over the grid have shape ``(ny, nx)``.
+    words : tuple of str
+        The word table; ``word`` indexes it.
+    word : ndarray of int16, shape (ny, nx)
+        The representative optimal word of each node (the first tied word in table order).
+    length : ndarray, shape (ny, nx)
+        Optimal length (time) from each start to the goal.
+    segments : ndarray, shape (ny, nx, K)
+        Signed segment lengths of the representative word.
+    tie : ndarray of int32, shape (ny, nx)
+        Index into ``tie_classes``.
+    tie_classes : tuple of frozenset of str
+        The distinct labels: sets of words within the tie tolerance.
+    k : ndarray, shape (ny, nx, 2)
+    c : ndarray, shape (ny, nx)
+        PMP multipliers ``(k1, k2, c)`` of the representative path (``H = 1``; with the
+        goal at the origin, ``c`` is also the Lagrange ``c``). NaN where the multiplier is
+        not unique (fewer than three active segments).
+    regions : tuple of Region
+        One per tie class.
+    curves : tuple of SwitchingCurve
+    unresolved : int
+        Grid edges whose change of label could not be resolved into one boundary (two
+        boundaries inside one cell); their points are not in ``curves``.
+    """
+
+    system: System
+    theta: float
+    x: Array = field(repr=False)
+    y: Array = field(repr=False)
+    words: tuple[str, ...] = field(repr=False)
+    word: NDArray[np.int16] = field(repr=False)
+    length: Array = field(repr=False)
+    segments: Array = field(repr=False)
+    tie: NDArray[np.int32] = field(repr=False)
+    tie_classes: tuple[frozenset[str], ...] = field(repr=False)
+    k: Array = field(repr=False)
+    c: Array = field(repr=False)
+    regions: tuple[Region, ...] = field(repr=False)
+    curves: tuple[_curves.SwitchingCurve, ...] = field(repr=False)
+    unresolved: int = 0
+
+    @property
+    def convention(self) -> str:
+        return CONVENTION
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        return (float(self.x[0]), float(self.x[-1]), float(self.y[0]), float(self.y[-1]))
+
+    def label(self, j: int, i: int) -> frozenset[str]:
+        """The tie class at node ``(j, i)`` (row ``j`` of ``y``, column ``i`` of ``x``)."""
+        return self.tie_classes[int(self.tie[j, i])]
+
+    def region(self, label: str | frozenset[str]) -> Region:
+        """The region of a word (``"LSR"``) or tie class (``"LSL=RSR"`` or a frozenset)."""
+        key = frozenset(label.split("=")) if isinstance(label, str) else frozenset(label)
+        for r in self.regions:
+            if r.label == key:
+                return r
+        raise KeyError(
+            f"no region labelled {sorted(key)}; labels: {[r.name for r in self.regions]}"
+        )
+
+    def path(self, j: int, i: int) -> Path:
+        """The optimal path from node ``(j, i)`` to the goal."""
+        oracle = ClosedForm.for_system(self.system)
+        start = np.array([self.x[i], self.y[j], self.theta])
+        return oracle.path(start, int(self.word[j, i]), self.segments[j, i])
+
+    def __repr__(self) -> str:
+        kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
+        return (
+            f"SynthesisMap({self.system.name}, θ={self.theta:g}, grid {len(self.x)}×{len(self.y)}, "
+            f"extent={self.extent}, {len(self.regions)} regions, curves {kinds}; {CONVENTION})"
+        )
+
+    # -- drawing ----------------------------------------------------------------------
+    def plot(self, ax: Any = None, *, legend: bool = True, curves: bool = True) -> Any:
+        """Draw the regions coloured by label, the curves by kind, and the goal.
+
+        Cut curves are solid black, jump curves dashed red, degenerate curves dotted blue.
+        Returns the matplotlib Axes.
+        """
+        from .plotting import plot_map
+
+        return plot_map(self, ax, legend=legend, curves=curves)
+
+    # -- data -------------------------------------------------------------------------
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset`` (needs xarray); see :func:`ksynth.synthesis.io`."""
+        from .io import to_xarray
+
+        return to_xarray(self)
+
+    def to_netcdf(self, path: str) -> None:
+        """Write the map to a netCDF file (needs xarray + scipy or netCDF4)."""
+        self.to_xarray().to_netcdf(path)
+
+    def to_zarr(self, path: str) -> None:
+        """Write the map to a zarr store (needs xarray + zarr)."""
+        self.to_xarray().to_zarr(path, mode="w")
+
+
+def _grid(extent: Sequence[float], resolution: int | Sequence[int]) -> tuple[Array, Array]:
+    ext = _validate.finite(extent, "extent")
+    if ext.shape != (4,):
+        raise ShapeError(f"extent must be (xmin, xmax, ymin, ymax), got shape {ext.shape}")
+    if not (ext[0] < ext[1] and ext[2] < ext[3]):
+        raise DomainError(f"extent must have xmin < xmax and ymin < ymax, got {tuple(ext)}")
+    res = np.atleast_1d(np.asarray(resolution))
+    if res.shape == (1,):
+        res = np.array([res[0], res[0]])
+    if res.shape != (2,) or res.dtype.kind not in "iu" or np.any(res < 2):
+        raise DomainError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}")
+    return np.linspace(ext[0], ext[1], int(res[0])), np.linspace(ext[2], ext[3], int(res[1]))
+
+
+def synthesis(
+    system: System,
+    theta: float,
+    *,
+    extent: Sequence[float] = (-4.0, 4.0, -4.0, 4.0),
+    resolution: int | Sequence[int] = 201,
+    progress: Callable[[float, str], None] | None = None,
+    curves: bool = True,
+    trace: bool = True,
+) -> SynthesisMap:
+    """The control synthesis of ``system`` on the slice of start heading ``theta``.
+
+    Goal at the origin with heading 0; the start ``(x, y, theta)`` varies over the grid
+    (references §0.1, §5.1).
+
+    Parameters
+    ----------
+    system : System
+        A planar system. Systems that are, up to scale, the Dubins or Reeds–Shepp car use
+        the exact closed forms.
+    theta : float
+        Start heading (radians).
+    extent : (xmin, xmax, ymin, ymax)
+    resolution : int or (nx, ny)
+        Grid nodes per axis (>= 2).
+    progress : callable, optional
+        ``progress(fraction, message)`` is called as the stages finish.
+    curves : bool
+        Locate and type the switching curves (default True).
+    trace : bool
+        Trace cut curves by predictor–corrector between their grid crossings.
+
+    Returns
+    -------
+    SynthesisMap
+
+    Examples
+    --------
+    >>> from ksynth import synthesis, systems
+    >>> m = synthesis(systems.dubins(), 0.0, extent=(-4, 4, -4, 4), resolution=41)
+    >>> sorted(r.name for r in m.regions)[:3]
+    ['LRL=RLR', 'LSL=LSR=RSL=RSR', 'LSL=RSR']
+    """
+    th = float(_validate.finite(theta, "theta"))
+    x, y = _grid(extent, resolution)
+    report = progress or (lambda f, m: None)
+    oracle = ClosedForm.for_system(system)
+    xx, yy = np.meshgrid(x, y)
+    starts = np.stack([xx, yy, np.full_like(xx, th)], axis=-1)
+    lens, segs = oracle.lengths_segments(starts)  # (ny, nx, W), (ny, nx, W, K)
+    report(0.3, "word lengths")
+    best = lens.min(axis=-1)
+    tied = _curves.tied(lens)
+    word = np.argmax(tied, axis=-1).astype(np.int16)
+    bits = (tied.astype(np.uint64) << np.arange(tied.shape[-1], dtype=np.uint64)).sum(
+        axis=-1, dtype=np.uint64
+    )
+    codes, tie_flat = np.unique(bits, return_inverse=True)
+    tie: NDArray[np.int32] = tie_flat.reshape(best.shape).astype(np.int32)
+    class_masks = [((int(cd) >> np.arange(len(oracle.words))) & 1).astype(bool) for cd in codes]
+    tie_classes = tuple(frozenset(np.array(oracle.words)[m].tolist()) for m in class_masks)
+    rep_segs = np.take_along_axis(segs, word[..., None, None].astype(np.intp), axis=-2)[..., 0, :]
+
+    flat_idx, flat_dur = oracle.slots(
+        word.reshape(-1).astype(np.intp), rep_segs.reshape(-1, rep_segs.shape[-1])
+    )
+    mu, _ = multipliers(oracle.system, starts.reshape(-1, 3), flat_idx, flat_dur)
+    mu = mu.reshape((*best.shape, 3))
+    report(0.5, "multipliers")
+
+    dx, dy = x[1] - x[0], y[1] - y[0]
+    regions = tuple(
+        Region(lab, tie == j, mask_polygons(tie == j, x, y), float((tie == j).sum() * dx * dy))
+        for j, lab in enumerate(tie_classes)
+    )
+    curve_list: list[_curves.SwitchingCurve] = []
+    unresolved = 0
+    if curves:
+        curve_list, unresolved = _find_curves(
+            oracle, th, x, y, tie, class_masks, tie_classes, trace
+        )
+    report(1.0, "curves")
+    return SynthesisMap(
+        system=system,
+        theta=th,
+        x=x,
+        y=y,
+        words=oracle.words,
+        word=word,
+        length=best,
+        segments=rep_segs,
+        tie=tie,
+        tie_classes=tie_classes,
+        k=mu[..., :2],
+        c=mu[..., 2],
+        regions=regions,
+        curves=tuple(curve_list),
+        unresolved=unresolved,
+    )
+
+
+def _same_path_fn(oracle: ClosedForm) -> Callable[..., NDArray[np.bool_]]:
+    def same(
+        starts: Array, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
+    ) -> NDArray[np.bool_]:
+        ia, da = oracle.slots(wa, sa)
+        ib, db = oracle.slots(wb, sb)
+        out = np.zeros(len(wa), dtype=bool)
+        for r in range(len(wa)):
+            out[r] = _reduce(ia[r], da[r]) == _reduce(ib[r], db[r]) or _close(
+                _reduce(ia[r], da[r]), _reduce(ib[r], db[r])
+            )
+        return out
+
+    return same
+
+
+def _reduce(idx: NDArray[np.intp], dur: Array) -> list[tuple[int, float]]:
+    """Segments with the short ones dropped and equal neighbours merged."""
+    out: list[tuple[int, float]] = []
+    for c, d in zip(idx.tolist(), dur.tolist(), strict=True):
+        if c < 0 or d <= _curves.SAME_PATH_TOL:
+            continue
+        if out and out[-1][0] == c:
+            out[-1] = (c, out[-1][1] + d)
+        else:
+            out.append((c, d))
+    return out
+
+
+def _close(a: list[tuple[int, float]], b: list[tuple[int, float]]) -> bool:
+    return len(a) == len(b) and all(
+        ca == cb and abs(da - db) <= _curves.SAME_PATH_TOL
+        for (ca, da), (cb, db) in zip(a, b, strict=True)
+    )
+
+
+def _slice_functions(oracle: ClosedForm, theta: float) -> tuple[_curves.Lengths, _curves.WordK]:
+    """Word lengths and word multipliers ``k`` at start positions ``(n, 2)`` on the slice."""
+
+    def starts(p: Array) -> Array:
+        return np.concatenate([p, np.full((len(p), 1), theta)], axis=1)
+
+    def lengths(p: Array) -> Array:
+        return oracle.lengths(starts(p))
+
+    def word_k(p: Array, w: NDArray[np.intp]) -> Array:
+        st = starts(p)
+        _, segs = oracle.lengths_segments(st)
+        idx, dur = oracle.slots(w, segs[np.arange(len(p)), w])
+        mu, _ = multipliers(oracle.system, st, idx, dur)
+        return mu[:, :2]
+
+    return lengths, word_k
+
+
+def _find_curves(
+    oracle: ClosedForm,
+    theta: float,
+    x: Array,
+    y: Array,
+    tie: NDArray[np.int32],
+    class_masks: list[NDArray[np.bool_]],
+    tie_classes: tuple[frozenset[str], ...],
+    trace: bool,
+) -> tuple[list[_curves.SwitchingCurve], int]:
+    codes = np.array(
+        [sum(1 << int(w) for w in np.flatnonzero(m)) for m in class_masks], dtype=np.uint64
+    )
+    labels = _curves.boundary_labels(tie.astype(np.intp), codes)
+    cr = _curves.locate(
+        oracle.lengths_segments, theta, x, y, labels, class_masks, _same_path_fn(oracle)
+    )
+    unresolved = int((cr.kind < 0).sum())
+    out: list[_curves.SwitchingCurve] = []
+    words = np.array(oracle.words)
+
+    def label(bits: np.uint64) -> frozenset[str]:
+        return frozenset(words[(int(bits) >> np.arange(len(words))) & 1 == 1].tolist())
+
+    lengths, word_k = _slice_functions(oracle, theta)
+    for chain in _curves.chains(cr):
+        i0 = int(chain[0])
+        kind = _curves.KINDS[int(cr.kind[i0])]
+        sides = (label(cr.side_a[i0]), label(cr.side_b[i0]))
+        pts = cr.points[chain]
+        traced = False
+        if kind == "cut":
+            wa, wb = int(cr.word_a[i0]), int(cr.word_b[i0])
+            if trace:
+                pts, mask = _curves.densify_cut(lengths, word_k, pts, wa, wb)
+                traced = bool(mask.any())
+            n = len(pts)
+            nrm = _curves.cut_normal(
+                word_k, pts, np.full(n, wa, dtype=np.intp), np.full(n, wb, dtype=np.intp)
+            )
+            tang = np.stack([-nrm[:, 1], nrm[:, 0]], -1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                tang /= np.linalg.norm(tang, axis=1, keepdims=True)
+            ref = _curves.polyline_tangents(pts)
+            tang[np.einsum("ij,ij->i", tang, np.nan_to_num(ref)) < 0] *= -1
+        else:
+            tang = _curves.polyline_tangents(pts)
+        out.append(_curves.SwitchingCurve(kind, sides, pts, tang, traced))
+    return out, unresolved

@@ -1,0 +1,68 @@
+"""Drawing a synthesis map (matplotlib, imported on use)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .map import SynthesisMap
+
+_STYLE: dict[str, dict[str, Any]] = {
+    "cut": {"color": "k", "ls": "-", "lw": 1.6},
+    "jump": {"color": "#d62728", "ls": "--", "lw": 1.8},
+    "degenerate": {"color": "#1f4e9c", "ls": ":", "lw": 2.2},
+}
+_PALETTE = ["#a6cee3", "#fdbf6f", "#b2df8a", "#fb9a99", "#cab2d6", "#ffff99", "#1f78b4",
+            "#33a02c", "#e31a1c", "#ff7f00", "#6a3d9a", "#b15928"]  # fmt: skip
+
+
+def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bool = True) -> Any:
+    """Regions coloured by label (legend with word names), curves by kind, the goal marked."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 6.5))
+    order = sorted(range(len(m.tie_classes)), key=lambda j: -m.regions[j].area)
+    colour = {j: _PALETTE[n % len(_PALETTE)] for n, j in enumerate(order)}
+    cmap = ListedColormap([colour[j] for j in range(len(m.tie_classes))])
+    dx, dy = m.x[1] - m.x[0], m.y[1] - m.y[0]
+    ext = (m.x[0] - dx / 2, m.x[-1] + dx / 2, m.y[0] - dy / 2, m.y[-1] + dy / 2)
+    ax.imshow(m.tie, origin="lower", extent=ext, cmap=cmap, interpolation="nearest",
+              vmin=-0.5, vmax=len(m.tie_classes) - 0.5)  # fmt: skip
+    handles: list[Any] = []
+    for j in order:
+        r = m.regions[j]
+        if r.area < 0.002 * (ext[1] - ext[0]) * (ext[3] - ext[2]):
+            continue  # measure-zero labels (rays sampled exactly) are drawn as curves
+        handles.append(Patch(color=colour[j], label=r.name))
+    if curves:
+        for kind, style in _STYLE.items():
+            drawn = False
+            for c in m.curves:
+                if c.kind == kind and len(c.points) > 1:
+                    ax.plot(c.points[:, 0], c.points[:, 1], **style)
+                    drawn = True
+                elif c.kind == kind:
+                    ax.plot(c.points[:, 0], c.points[:, 1], ".", color=style["color"], ms=2)
+                    drawn = True
+            if drawn:
+                handles.append(Line2D([], [], label=f"{kind} curve", **style))
+    ax.plot([0], [0], marker=(3, 0, -90), color="k", ms=11, ls="none")
+    handles.append(Line2D([], [], marker=(3, 0, -90), color="k", ls="none", label="goal (0, 0, 0)"))
+    ax.set_xlim(ext[0], ext[1])
+    ax.set_ylim(ext[2], ext[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("start x")
+    ax.set_ylabel("start y")
+    ax.set_title(
+        f"{m.system.name}: start heading θ = {m.theta:.4g} rad\n"
+        "goal at the origin with heading 0; start (x, y, θ) varies",
+        fontsize=10,
+    )
+    if legend:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
+                  frameon=False)  # fmt: skip
+    return ax
