@@ -137,7 +137,7 @@ class Path:
     UnknownControlError, NegativeDurationError, NonFiniteError, ShapeError, DimensionMismatchError
     """
 
-    __slots__ = ("_controls", "_durations", "_meta", "_start", "_system")
+    __slots__ = ("_certs", "_controls", "_durations", "_meta", "_start", "_system")
 
     def __init__(
         self,
@@ -295,6 +295,24 @@ class Path:
         else:
             new = se3.compose(g, self._start)
         return Path(self._system, new, self.segments, meta=self._meta)
+
+    def certificate(self, tol: float = 1e-9) -> Any:
+        """The PMP certificate of this path (:func:`ksynth.pmp.certify`), cached per ``tol``.
+
+        Returns
+        -------
+        ksynth.pmp.Certificate
+        """
+        from .pmp import certify  # lazy: keeps ``import ksynth.path`` light
+
+        cache: dict[float, Any] | None = getattr(self, "_certs", None)
+        if cache is None:
+            cache = {}
+            self._certs = cache
+        key = float(tol)
+        if key not in cache:
+            cache[key] = certify(self, key)
+        return cache[key]
 
     # -- serialisation ----------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
