@@ -12,6 +12,7 @@ from . import dubins, errors, pmp, systems
 from .controls import Control, System
 from .geometry import se2, se3
 from .path import Path, PathBatch
+from .synthesis import SynthesisMap, classify, seed_procedure, synthesis
 
 __version__ = "0.1.0"
 
@@ -19,12 +20,16 @@ __all__ = [
     "Control",
     "Path",
     "PathBatch",
+    "SynthesisMap",
     "System",
     "__version__",
+    "classify",
     "dubins",
     "errors",
     "pmp",
     "se2",
     "se3",
+    "seed_procedure",
+    "synthesis",
     "systems",
 ]

@@ -4,8 +4,22 @@ Goal at the origin with heading 0; the start heading θ is fixed and the start p
 varies (references §0.1, §5.1).
 """
 
-from .curves import SwitchingCurve
+from .classify import Classification, Side, classify
+from .curves import SwitchingCurve, trace_cut
 from .map import CONVENTION, SynthesisMap, synthesis
 from .regions import Region
+from .seed import SeedProcedure, seed_procedure
 
-__all__ = ["CONVENTION", "Region", "SwitchingCurve", "SynthesisMap", "synthesis"]
+__all__ = [
+    "CONVENTION",
+    "Classification",
+    "Region",
+    "SeedProcedure",
+    "Side",
+    "SwitchingCurve",
+    "SynthesisMap",
+    "classify",
+    "seed_procedure",
+    "synthesis",
+    "trace_cut",
+]

@@ -40,10 +40,6 @@ __all__ = ["JUMP_RTOL", "SwitchingCurve"]
 #: A boundary is a ``jump`` when the optimal length changes by more than
 #: ``JUMP_RTOL (1 + T)`` across the located point.
 JUMP_RTOL = 1e-7
-#: Two reduced paths are the same path when their segments agree to this (length units).
-#: Loose on purpose: where a segment vanishes its length grows like the square root of the
-#: distance to the curve, so a point located to 1e-12 can leave segments of about 1e-6.
-SAME_PATH_TOL = 1e-4
 KINDS = ("cut", "jump", "degenerate")
 
 
@@ -97,7 +93,7 @@ class Crossings:
 
 
 LengthsSegments = Callable[[Array], tuple[Array, Array]]
-SamePath = Callable[[Array, NDArray[np.intp], Array, NDArray[np.intp], Array], NDArray[np.bool_]]
+SamePath = Callable[[NDArray[np.intp], Array, NDArray[np.intp], Array], NDArray[np.bool_]]
 
 
 def _bits(mask: NDArray[np.bool_]) -> NDArray[np.uint64]:
@@ -146,8 +142,8 @@ def locate(
     """Locate and type every boundary crossing of the node grid.
 
     ``classes[j]`` is the boolean word mask of tie class ``j``; ``tie (ny, nx)`` the class
-    of each node. ``same_path(starts, wa, sa, wb, sb)`` says whether word ``wa`` with
-    segments ``sa`` and word ``wb`` with ``sb`` are the same path once zero segments are
+    of each node. ``same_path(wa, sa, wb, sb)`` says whether word ``wa`` with segments
+    ``sa`` and word ``wb`` with ``sb`` are the same path once vanishing segments are
     dropped.
     """
     ny, nx = tie.shape
@@ -244,7 +240,7 @@ def locate_edges(
     near = _probe(lengths_segments, starts, lo, hi, 1e-10)
     far = _probe(lengths_segments, starts, lo, hi, 1e-6)
     jump = (near > JUMP_RTOL * scale) & (near > 0.5 * far)
-    same = same_path(starts(t_star), wa, segs_lo[rows, wa], wb, segs_hi[rows, wb])
+    same = same_path(wa, segs_lo[rows, wa], wb, segs_hi[rows, wb])
     kind = np.full(n, -1, dtype=np.int8)
     kind[resolved & jump] = 1
     kind[resolved & ~jump & same] = 2

@@ -261,42 +261,6 @@ def synthesis(
     )
 
 
-def _same_path_fn(oracle: ClosedForm) -> Callable[..., NDArray[np.bool_]]:
-    def same(
-        starts: Array, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
-    ) -> NDArray[np.bool_]:
-        ia, da = oracle.slots(wa, sa)
-        ib, db = oracle.slots(wb, sb)
-        out = np.zeros(len(wa), dtype=bool)
-        for r in range(len(wa)):
-            out[r] = _reduce(ia[r], da[r]) == _reduce(ib[r], db[r]) or _close(
-                _reduce(ia[r], da[r]), _reduce(ib[r], db[r])
-            )
-        return out
-
-    return same
-
-
-def _reduce(idx: NDArray[np.intp], dur: Array) -> list[tuple[int, float]]:
-    """Segments with the short ones dropped and equal neighbours merged."""
-    out: list[tuple[int, float]] = []
-    for c, d in zip(idx.tolist(), dur.tolist(), strict=True):
-        if c < 0 or d <= _curves.SAME_PATH_TOL:
-            continue
-        if out and out[-1][0] == c:
-            out[-1] = (c, out[-1][1] + d)
-        else:
-            out.append((c, d))
-    return out
-
-
-def _close(a: list[tuple[int, float]], b: list[tuple[int, float]]) -> bool:
-    return len(a) == len(b) and all(
-        ca == cb and abs(da - db) <= _curves.SAME_PATH_TOL
-        for (ca, da), (cb, db) in zip(a, b, strict=True)
-    )
-
-
 def _slice_functions(oracle: ClosedForm, theta: float) -> tuple[_curves.Lengths, _curves.WordK]:
     """Word lengths and word multipliers ``k`` at start positions ``(n, 2)`` on the slice."""
 
@@ -330,9 +294,7 @@ def _find_curves(
         [sum(1 << int(w) for w in np.flatnonzero(m)) for m in class_masks], dtype=np.uint64
     )
     labels = _curves.boundary_labels(tie.astype(np.intp), codes)
-    cr = _curves.locate(
-        oracle.lengths_segments, theta, x, y, labels, class_masks, _same_path_fn(oracle)
-    )
+    cr = _curves.locate(oracle.lengths_segments, theta, x, y, labels, class_masks, oracle.same_path)
     unresolved = int((cr.kind < 0).sum())
     out: list[_curves.SwitchingCurve] = []
     words = np.array(oracle.words)

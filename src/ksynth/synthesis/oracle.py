@@ -27,6 +27,24 @@ Array = NDArray[np.float64]
 
 #: Relative tolerance of a tie on a synthesis map: ``L_w <= L* + TIE_RTOL (1 + L*)``.
 TIE_RTOL = 1e-9
+#: Two paths are the same path when, after dropping segments shorter than this and merging
+#: equal neighbours, their segments agree to this (length units). Loose on purpose: where a
+#: segment vanishes its length grows like the square root of the distance to the curve, so
+#: a point located to 1e-12 can leave segments of about 1e-6.
+SAME_PATH_TOL = 1e-4
+
+
+def reduced(idx: NDArray[np.intp], dur: Array) -> list[tuple[int, float]]:
+    """Segments ``(control index, duration)`` without short ones, equal neighbours merged."""
+    out: list[tuple[int, float]] = []
+    for c, t in zip(idx.tolist(), dur.tolist(), strict=True):
+        if c < 0 or t <= SAME_PATH_TOL:
+            continue
+        if out and out[-1][0] == c:
+            out[-1] = (c, out[-1][1] + t)
+        else:
+            out.append((c, t))
+    return out
 
 
 def multipliers(
@@ -150,6 +168,22 @@ class ClosedForm:
             if s == 0.0:
                 continue
             out.append((letter + ("+" if s > 0 else "-") if self.gear else letter, abs(float(s))))
+        return out
+
+    def same_path(
+        self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
+    ) -> NDArray[np.bool_]:
+        """Whether words ``wa (n,)`` with segments ``sa (n, K)`` and ``wb``, ``sb`` are the
+        same paths once vanishing segments are dropped (see :data:`SAME_PATH_TOL`)."""
+        ia, da = self.slots(wa, sa)
+        ib, db = self.slots(wb, sb)
+        out = np.zeros(len(wa), dtype=bool)
+        for r in range(len(wa)):
+            a, b = reduced(ia[r], da[r]), reduced(ib[r], db[r])
+            out[r] = len(a) == len(b) and all(
+                x[0] == y[0] and abs(x[1] - y[1]) <= SAME_PATH_TOL
+                for x, y in zip(a, b, strict=True)
+            )
         return out
 
     def path(self, start: Array, word: int, segments: Array) -> Path:
