@@ -33,7 +33,7 @@ def test_seed_arithmetic_at_1_1_and_the_erratum():
     poses = p.poses()
     s_dir = [
         np.array([np.cos(q[2]), np.sin(q[2])])
-        for q, (c, _) in zip(poses, p.segments)
+        for q, (c, _) in zip(poses, p.segments, strict=False)
         if c.name == "S"
     ]
     assert s_dir and abs(r.k @ s_dir[0] - 1) > 1
