@@ -471,3 +471,37 @@ def test_shortest_path_rejects_batches():
 def test_import_is_lazy():
     code = "import sys, ksynth, ksynth.dubins; assert 'ksynth._dubins_kernels' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_one_compiled_specialization_per_kernel():
+    # read-only, broadcast, integer and list inputs all reach the same compiled kernels
+    ro = np.ones((4, 3))
+    ro.flags.writeable = False
+    inputs = [
+        (ro, np.zeros(3), 1.0),
+        (np.zeros(3), np.arange(12).reshape(4, 3), np.arange(1, 5)),
+        ([[0, 0, 0]], [[1, 2, 3]], [2]),
+        (np.broadcast_to(np.zeros(3), (5, 3)), ro[0], np.float32(1.5)),
+    ]
+    for s, g, r in inputs:
+        dubins.distance(s, g, r)
+        dubins.all_words(s, g, r)
+        dubins.shortest(s, g, r)
+    dubins.shortest_path(ro[0], (1, 2, 3), 2)
+    dubins.distance((0, 0, 0), (1, 2, 3), 1)
+    k = dubins._k()
+    assert len(k.batch_kernel.signatures) == 1
+    assert len(k.shortest_scalar.signatures) == 1
+
+
+def test_huge_headings_are_reduced():
+    rng = np.random.default_rng(19)
+    s, g = random_poses(rng, 200), random_poses(rng, 200)
+    k = rng.integers(10**6, 10**7, (200, 2))
+    s2, g2 = s.copy(), g.copy()
+    s2[:, 2] += TWO_PI * k[:, 0]
+    g2[:, 2] -= TWO_PI * k[:, 1]
+    # headings of ~1e7 rad carry ~1e-9 rad of representation error themselves
+    assert np.allclose(dubins.distance(s2, g2), dubins.distance(s, g), rtol=1e-6, atol=1e-6)
+    assert dubins.distance(s2[0], g2[0]) == dubins.distance(s2[:1], g2[:1])[0]
+    assert np.isfinite(dubins.distance((0, 0, 1e300), (1, 2, -1e300)))

@@ -3,25 +3,32 @@
 This module imports numba, so :mod:`ksynth.dubins` imports it only on the first call that
 needs a kernel; ``import ksynth`` stays fast. Every kernel is ``@njit(cache=True)``.
 
-Geometry (derived from the tangent-circle construction of Shkel & Lumelsky 2001 and
-LaValle 2006 §15.3.1; references §4.1). A query is first expressed in the start frame
-with unit radius: start ``(0, 0, 0)``, goal ``(x, y, θ)``. The start's turning circles
-have centres ``(0, ±1)``; the goal's have centres ``(x ∓ sin θ, y ± cos θ)`` (upper sign:
-L). For a straight segment of heading ψ leaving circle ``c1`` for circle ``c2``, with
-``w = c2 - c1``:
+Geometry (the tangent-circle construction behind the closed forms of Shkel & Lumelsky
+2001 and LaValle 2006 §15.3.1; references §4.1). A query is first expressed in the start
+frame with unit radius: start ``(0, 0, 0)``, goal ``(x, y, θ)``. The start's turning
+circles have centres ``(0, ±1)``; the goal's have centres ``(x ∓ sin θ, y ± cos θ)``
+(upper sign: L). For a straight segment of heading ψ leaving circle ``c1`` for circle
+``c2``, with ``w = c2 - c1``:
 
 * outer tangents (LSL, RSR): ``w = p (cos ψ, sin ψ)``;
 * inner tangents: LSR ``w = R(ψ) (p, -2)``, RSL ``w = R(ψ) (p, 2)``, so
-  ``p = sqrt(|w|² - 4)`` and ψ = arg(w · (p ± 2i));
+  ``p = sqrt(|w|² - 4)`` and ``ψ = arg(w · (p ± 2i))``;
 * CCC (RLR, LRL): the middle circle touches both, ``|w| <= 4``; with
   ``A = acos(|w|/4)`` and ``γ = arg w`` the middle arc is ``π + 2A`` (the root longer
-  than π, the only one that can be optimal).
+  than π, the only one that can be optimal); RLR ``t = π/2 + A - γ``,
+  ``q = γ + A + π/2 - θ``; LRL ``t = γ + A + π/2``, ``q = θ - γ + A + π/2``.
 
-Arc lengths are headings differences reduced to ``[0, 2π)``; a reduced angle within
+Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle within
 ``ANG_TOL`` of 0 or of 2π is snapped to 0, and a straight segment between two circles
 that coincide to ``LEN_TOL`` (relative to the query's size) is treated as absent. These
 two rules make the degenerate queries exact (start = goal, goal on a turning circle,
 goal straight ahead) at an endpoint error of order ``1e-12`` radius.
+
+Speed. The per-query code is branch-free (selects only) and calls no libm function: sine,
+cosine and arctangent are the polynomials below, accurate to 1–2 ulp, so LLVM
+vectorizes the batch loops (AVX2/AVX-512 where the CPU has them). This is about 4× faster
+than the same kernel calling libm ``sin``/``cos``/``atan2``/``hypot`` on the 2-core
+development machine (see ``benchmarks/bench_dubins.py``).
 """
 
 from __future__ import annotations
@@ -32,273 +39,335 @@ import numpy as np
 from numba import njit
 
 TWO_PI = 2.0 * math.pi
+INV_TWO_PI = 1.0 / TWO_PI
 HALF_PI = 0.5 * math.pi
+QUARTER_PI = 0.25 * math.pi
 PI = math.pi
+INF = math.inf
 #: Angles (radians) within this of 0 or 2π count as 0.
 ANG_TOL = 1e-12
 #: Lengths (in radii, relative to ``1 + max(|x|, |y|)``) below this count as 0.
 LEN_TOL = 1e-12
-#: Relative tie tolerance on normalised lengths: ``|L_w - L*| <= TIE_RTOL (1 + L*)``.
+#: Relative tie tolerance on normalised lengths: ``L_w <= L* + TIE_RTOL (1 + L*)``.
 TIE_RTOL = 1e-10
-#: Safety margin (radii) of the lower-bound pruning in :func:`distance_kernel`.
-_PRUNE_MARGIN = 1e-9
-INF = math.inf
+
+# sin/cos: Cody–Waite reduction by π/2 (π/2 split into two 30-bit parts and a remainder,
+# from its decimal expansion 1.57079632679489661923132169163975144209858469968755...),
+# then the Taylor series on [-π/4, π/4] (sin to r^15, cos to r^16; truncation < 5e-17).
+_PIO2_1 = 1.570796325802803  # first 30 bits of π/2
+_PIO2_2 = 9.920935791635221e-10  # next 30 bits
+_PIO2_3 = 5.170182981794105e-19  # the rest
+_TWO_OVER_PI = 2.0 / math.pi
+_S3, _S5, _S7, _S9, _S11, _S13, _S15 = (
+    (-1.0) ** k / math.factorial(2 * k + 1) for k in range(1, 8)
+)
+_C4, _C6, _C8, _C10, _C12, _C14, _C16 = ((-1.0) ** k / math.factorial(2 * k) for k in range(2, 9))
+
+# atan on |u| <= tan(π/8): atan(u) = u + u³ Q(u²), Q the degree-10 Chebyshev interpolant
+# (400 nodes on [0, tan²(π/8)]) of (atan(√t)/√t - 1)/t = Σ_{k>=1} (-1)^k t^(k-1)/(2k+1),
+# converted to monomials; max error 1 ulp against numpy.arctan. Larger |u| use
+# atan(z) = π/4 + atan((z - 1)/(z + 1)) and atan(1/z) = π/2 - atan(z).
+_TAN_PI_8 = math.tan(math.pi / 8)
+_A0, _A1, _A2, _A3, _A4, _A5, _A6, _A7, _A8, _A9, _A10 = (
+    -0.3333333333333335,
+    0.1999999999999655,
+    -0.1428571428491054,
+    0.11111111036688395,
+    -0.09090905499469297,
+    0.07692205322903164,
+    -0.06664828935105085,
+    0.05860930558351267,
+    -0.05100042289500811,
+    0.03965272704332466,
+    -0.019690822004180538,
+)
+
+_JIT = {"cache": True, "error_model": "numpy"}
+_INLINE = {"cache": True, "error_model": "numpy", "inline": "always"}
 
 
-@njit(cache=True)
+@njit(**_INLINE)
+def _sincos(x):  # pragma: no cover - compiled
+    """``(sin x, cos x)``, 1–2 ulp, branch-free, for ``|x| <= 1e6`` (``k π/2`` exact for
+    ``k < 2^23``); :mod:`ksynth.dubins` reduces larger headings with ``fmod`` first."""
+    k = np.floor(x * _TWO_OVER_PI + 0.5)
+    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+    r2 = r * r
+    s = r + r * r2 * (
+        _S3 + r2 * (_S5 + r2 * (_S7 + r2 * (_S9 + r2 * (_S11 + r2 * (_S13 + r2 * _S15)))))
+    )
+    c = (
+        1.0
+        - 0.5 * r2
+        + r2
+        * r2
+        * (_C4 + r2 * (_C6 + r2 * (_C8 + r2 * (_C10 + r2 * (_C12 + r2 * (_C14 + r2 * _C16))))))
+    )
+    q = np.int64(k) & 3
+    swap = (q & 1) == 1
+    sin_sign = 1.0 - 2.0 * ((q >> 1) & 1)
+    cos_sign = 1.0 - 2.0 * (((q + 1) >> 1) & 1)
+    so = c if swap else s
+    co = s if swap else c
+    return sin_sign * so, cos_sign * co
+
+
+@njit(**_INLINE)
+def _atan2(y, x):  # pragma: no cover - compiled
+    """``atan2(y, x)`` in [-π, π], 1–2 ulp, branch-free; ``_atan2(0, 0) = 0``."""
+    ax = abs(x)
+    ay = abs(y)
+    mx = max(ax, ay)
+    mn = min(ax, ay)
+    z = mn / (mx if mx > 0.0 else 1.0)
+    big = z > _TAN_PI_8
+    w = (z - 1.0) / (z + 1.0)
+    u = w if big else z
+    u2 = u * u
+    poly = _A0 + u2 * (
+        _A1
+        + u2
+        * (
+            _A2
+            + u2
+            * (
+                _A3
+                + u2
+                * (_A4 + u2 * (_A5 + u2 * (_A6 + u2 * (_A7 + u2 * (_A8 + u2 * (_A9 + u2 * _A10))))))
+            )
+        )
+    )
+    a = u + u * u2 * poly
+    a = a + (QUARTER_PI if big else 0.0)
+    a = (HALF_PI - a) if ay > ax else a
+    a = (PI - a) if x < 0.0 else a
+    return -a if y < 0.0 else a
+
+
+@njit(**_INLINE)
+def _acos01(c):  # pragma: no cover - compiled
+    """``acos(c)`` for ``c`` in [0, 1]."""
+    return _atan2(math.sqrt((1.0 - c) * (1.0 + c)), c)
+
+
+@njit(**_INLINE)
 def _mod(a):  # pragma: no cover - compiled
     """``a`` reduced to ``[0, 2π)``, snapped to 0 within ANG_TOL of 0 or 2π."""
-    r = a - TWO_PI * math.floor(a / TWO_PI)
-    if r < ANG_TOL or r > TWO_PI - ANG_TOL:
-        return 0.0
-    return r
+    r = a - TWO_PI * np.floor(a * INV_TWO_PI)
+    return 0.0 if (r < ANG_TOL) | (r > TWO_PI - ANG_TOL) else r
 
 
-@njit(cache=True)
+@njit(**_INLINE)
 def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
     """Goal in the start frame, unit radius: ``(x, y, θ)``, θ in [0, 2π)."""
-    c = math.cos(t0)
-    s = math.sin(t0)
+    s, c = _sincos(t0)
     dx = x1 - x0
     dy = y1 - y0
     x = (c * dx + s * dy) / rho
     y = (c * dy - s * dx) / rho
-    th = _mod(t1 - t0)
-    return x, y, th
+    return x, y, _mod(t1 - t0)
 
 
-@njit(cache=True)
-def _lsl(vx, vy, dl, th, tol):  # pragma: no cover - compiled
-    if dl <= tol:  # goal on the start's L circle, heading tangent: one arc
-        return th, 0.0, 0.0
-    psi = math.atan2(vy, vx)
-    return _mod(psi), dl, _mod(th - psi)
-
-
-@njit(cache=True)
-def _rsr(vx, vy, dr, th, tol):  # pragma: no cover - compiled
-    if dr <= tol:
-        return _mod(-th), 0.0, 0.0
-    psi = math.atan2(vy, vx)
-    return _mod(-psi), dr, _mod(psi - th)
-
-
-@njit(cache=True)
+@njit(**_INLINE)
 def _inner_p(d):  # pragma: no cover - compiled
-    p2 = (d - 2.0) * (d + 2.0)
-    return math.sqrt(p2) if p2 > 0.0 else 0.0
+    return math.sqrt(max((d - 2.0) * (d + 2.0), 0.0))
 
 
-@njit(cache=True)
-def _lsr(wx, wy, d, th):  # pragma: no cover - compiled
-    p = _inner_p(d)
-    psi = math.atan2(wy * p + 2.0 * wx, wx * p - 2.0 * wy)
-    return _mod(psi), p, _mod(psi - th)
-
-
-@njit(cache=True)
-def _rsl(wx, wy, d, th):  # pragma: no cover - compiled
-    p = _inner_p(d)
-    psi = math.atan2(wy * p - 2.0 * wx, wx * p + 2.0 * wy)
-    return _mod(-psi), p, _mod(th - psi)
-
-
-@njit(cache=True)
-def _rlr(gamma, d, th):  # pragma: no cover - compiled
-    a = math.acos(min(d * 0.25, 1.0))
-    return _mod(HALF_PI + a - gamma), PI + 2.0 * a, _mod(gamma + a + HALF_PI - th)
-
-
-@njit(cache=True)
-def _lrl(gamma, d, th):  # pragma: no cover - compiled
-    a = math.acos(min(d * 0.25, 1.0))
-    return _mod(gamma + a + HALF_PI), PI + 2.0 * a, _mod(th - gamma + a + HALF_PI)
-
-
-@njit(cache=True)
-def _all(x, y, th, lens, segs):  # pragma: no cover - compiled
-    """All six words (unit radius) into ``lens[6]`` (inf if infeasible) and ``segs[6, 3]``."""
-    st = math.sin(th)
-    ct = math.cos(th)
+@njit(**_INLINE)
+def _words(x, y, th):  # pragma: no cover - compiled
+    """All six words at unit radius: 18 segment lengths ``(t, p, q)`` in WORDS order and
+    6 lengths (inf for an infeasible word)."""
+    st, ct = _sincos(th)
     tol = LEN_TOL * (1.0 + max(abs(x), abs(y)))
     vlx = x - st  # goal L centre - start L centre (0, 1)
     vly = y + ct - 1.0
     vrx = x + st  # goal R centre - start R centre (0, -1)
     vry = y - ct + 1.0
-    dl = math.hypot(vlx, vly)
-    dr = math.hypot(vrx, vry)
-    wlry = y - ct - 1.0  # goal R centre - start L centre
-    wrly = y + ct + 1.0  # goal L centre - start R centre
-    dlr = math.hypot(vrx, wlry)
-    drl = math.hypot(vlx, wrly)
-
-    t, p, q = _lsl(vlx, vly, dl, th, tol)
-    segs[0, 0], segs[0, 1], segs[0, 2] = t, p, q
-    lens[0] = t + p + q
-    t, p, q = _rsr(vrx, vry, dr, th, tol)
-    segs[1, 0], segs[1, 1], segs[1, 2] = t, p, q
-    lens[1] = t + p + q
-    if dlr >= 2.0 - tol:
-        t, p, q = _lsr(vrx, wlry, dlr, th)
-        segs[2, 0], segs[2, 1], segs[2, 2] = t, p, q
-        lens[2] = t + p + q
-    else:
-        segs[2, 0], segs[2, 1], segs[2, 2] = 0.0, 0.0, 0.0
-        lens[2] = INF
-    if drl >= 2.0 - tol:
-        t, p, q = _rsl(vlx, wrly, drl, th)
-        segs[3, 0], segs[3, 1], segs[3, 2] = t, p, q
-        lens[3] = t + p + q
-    else:
-        segs[3, 0], segs[3, 1], segs[3, 2] = 0.0, 0.0, 0.0
-        lens[3] = INF
-    if dr <= 4.0 + tol:
-        t, p, q = _rlr(math.atan2(vry, vrx), dr, th)
-        segs[4, 0], segs[4, 1], segs[4, 2] = t, p, q
-        lens[4] = t + p + q
-    else:
-        segs[4, 0], segs[4, 1], segs[4, 2] = 0.0, 0.0, 0.0
-        lens[4] = INF
-    if dl <= 4.0 + tol:
-        t, p, q = _lrl(math.atan2(vly, vlx), dl, th)
-        segs[5, 0], segs[5, 1], segs[5, 2] = t, p, q
-        lens[5] = t + p + q
-    else:
-        segs[5, 0], segs[5, 1], segs[5, 2] = 0.0, 0.0, 0.0
-        lens[5] = INF
-
-
-@njit(cache=True)
-def all_words_kernel(start, goal, rho, lens, segs):  # pragma: no cover - compiled
-    """Lengths ``lens[n, 6]`` and segments ``segs[n, 6, 3]`` (length units) of every word."""
-    for i in range(rho.shape[0]):
-        r = rho[i]
-        x, y, th = _local(
-            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-        )
-        _all(x, y, th, lens[i], segs[i])
-        for w in range(6):
-            lens[i, w] *= r
-            for k in range(3):
-                segs[i, w, k] *= r
+    wlry = y - ct - 1.0  # (vrx, wlry): goal R centre - start L centre
+    wrly = y + ct + 1.0  # (vlx, wrly): goal L centre - start R centre
+    dl = math.sqrt(vlx * vlx + vly * vly)
+    dr = math.sqrt(vrx * vrx + vry * vry)
+    dlr = math.sqrt(vrx * vrx + wlry * wlry)
+    drl = math.sqrt(vlx * vlx + wrly * wrly)
+    gl = _atan2(vly, vlx)
+    gr = _atan2(vry, vrx)
+    rth = _mod(-th)
+    # LSL: when the L circles coincide the path is one arc of θ
+    deg = dl <= tol
+    t0 = th if deg else _mod(gl)
+    p0 = 0.0 if deg else dl
+    q0 = 0.0 if deg else _mod(th - gl)
+    # RSR
+    deg = dr <= tol
+    t1 = rth if deg else _mod(-gr)
+    p1 = 0.0 if deg else dr
+    q1 = 0.0 if deg else _mod(gr - th)
+    # LSR
+    p2 = _inner_p(dlr)
+    psi = _atan2(wlry * p2 + 2.0 * vrx, vrx * p2 - 2.0 * wlry)
+    t2 = _mod(psi)
+    q2 = _mod(psi - th)
+    # RSL
+    p3 = _inner_p(drl)
+    psi = _atan2(wrly * p3 - 2.0 * vlx, vlx * p3 + 2.0 * wrly)
+    t3 = _mod(-psi)
+    q3 = _mod(th - psi)
+    # RLR
+    a = _acos01(min(dr * 0.25, 1.0))
+    t4 = _mod(HALF_PI + a - gr)
+    p4 = PI + 2.0 * a
+    q4 = _mod(gr + a + HALF_PI - th)
+    # LRL
+    a = _acos01(min(dl * 0.25, 1.0))
+    t5 = _mod(gl + a + HALF_PI)
+    p5 = PI + 2.0 * a
+    q5 = _mod(th - gl + a + HALF_PI)
+    len0 = t0 + p0 + q0
+    len1 = t1 + p1 + q1
+    len2 = (t2 + p2 + q2) if dlr >= 2.0 - tol else INF
+    len3 = (t3 + p3 + q3) if drl >= 2.0 - tol else INF
+    len4 = (t4 + p4 + q4) if dr <= 4.0 + tol else INF
+    len5 = (t5 + p5 + q5) if dl <= 4.0 + tol else INF
+    return (
+        (t0, p0, q0, t1, p1, q1, t2, p2, q2, t3, p3, q3, t4, p4, q4, t5, p5, q5),
+        (len0, len1, len2, len3, len4, len5),
+    )
 
 
-@njit(cache=True)
-def _pick(lens, ties):  # pragma: no cover - compiled
-    """Best normalised length, tie mask, representative (first tied word)."""
-    best = lens[0]
-    for w in range(1, 6):
-        if lens[w] < best:
-            best = lens[w]
+@njit(**_INLINE)
+def _min6(lens):  # pragma: no cover - compiled
+    a, b, c, d, e, f = lens
+    return min(min(min(a, b), min(c, d)), min(e, f))
+
+
+@njit(**_INLINE)
+def _pick(lens):  # pragma: no cover - compiled
+    """Best normalised length, tie bits (bit w: word w tied), representative (first tied)."""
+    best = _min6(lens)
     lim = best + TIE_RTOL * (1.0 + best)
-    rep = -1
-    for w in range(6):
-        ties[w] = lens[w] <= lim
-        if ties[w] and rep < 0:
-            rep = w
-    return best, rep
-
-
-@njit(cache=True)
-def shortest_kernel(start, goal, rho, word, segs, length, ties):  # pragma: no cover - compiled
-    """Optimal word, its segments (length units), the optimal length and the tie mask."""
-    lens = np.empty(6)
-    allseg = np.empty((6, 3))
-    for i in range(rho.shape[0]):
-        r = rho[i]
-        x, y, th = _local(
-            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-        )
-        _all(x, y, th, lens, allseg)
-        best, rep = _pick(lens, ties[i])
-        word[i] = rep
-        for k in range(3):
-            segs[i, k] = allseg[rep, k] * r
-        length[i] = best * r
-
-
-@njit(cache=True)
-def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
-    """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units."""
-    lens = np.empty(6)
-    allseg = np.empty((6, 3))
-    ties = np.empty(6, dtype=np.bool_)
-    x, y, th = _local(x0, y0, t0, x1, y1, t1, r)
-    _all(x, y, th, lens, allseg)
-    best, rep = _pick(lens, ties)
     bits = 0
-    for w in range(6):
-        if ties[w]:
-            bits |= 1 << w
-    return rep, allseg[rep, 0] * r, allseg[rep, 1] * r, allseg[rep, 2] * r, best * r, bits
+    rep = 5
+    for w in range(5, -1, -1):
+        tied = lens[w] <= lim
+        bits |= np.int64(tied) << w
+        rep = w if tied else rep
+    return best, bits, rep
 
 
-@njit(cache=True)
-def _distance1(x, y, th):  # pragma: no cover - compiled
-    """Optimal normalised length, with lower-bound pruning of words that cannot win.
+@njit(**_INLINE)
+def _select(rep, a0, a1, a2, a3, a4, a5):  # pragma: no cover - compiled
+    """``(a0, ..., a5)[rep]`` as a chain of selects (vectorizes; a tuple index does not)."""
+    r = a5
+    r = a4 if rep == 4 else r
+    r = a3 if rep == 3 else r
+    r = a2 if rep == 2 else r
+    r = a1 if rep == 1 else r
+    return a0 if rep == 0 else r
 
-    Bounds (exact arithmetic): LSL ``t + q ≡ θ`` so ``L >= p + θ``; RSR ``L >= p + (2π - θ)``;
-    LSR, RSL ``t - q ≡ ±θ`` so ``L >= p + min(θ, 2π - θ)``; CCC ``L >= π + 2A >= 2π - π|w|/4``
-    (``acos`` is concave on [0, 1]). A word is evaluated, with the same code as
-    :func:`_all`, unless its bound exceeds the best length found by ``_PRUNE_MARGIN``; so
-    the minimum is the same number :func:`_all` gives.
+
+# Batch kernels work in blocks of _BLOCK queries: a scalar loop copies the block's inputs
+# from the (n, 3) arrays into contiguous rows of a small buffer, then a branch-free loop
+# over the rows does the work. LLVM vectorizes the second loop (it does not vectorize one
+# that reads the interleaved (n, 3) layout), about 4x faster overall.
+_BLOCK = 256
+
+
+@njit(**_INLINE)
+def _load(start, goal, rho, b0, m, buf):  # pragma: no cover - compiled
+    for j in range(m):
+        i = b0 + j
+        buf[0, j] = start[i, 0]
+        buf[1, j] = start[i, 1]
+        buf[2, j] = start[i, 2]
+        buf[3, j] = goal[i, 0]
+        buf[4, j] = goal[i, 1]
+        buf[5, j] = goal[i, 2]
+        buf[6, j] = rho[i]
+
+
+#: Modes of :func:`batch_kernel`.
+DISTANCE, ALL_WORDS, SHORTEST = 0, 1, 2
+
+
+@njit(**_JIT)
+def batch_kernel(
+    mode, start, goal, rho, length, lens, segs6, word, segs, ties
+):  # pragma: no cover - compiled
+    """Every batch query type in one compiled function (one compilation, ~7 s cold).
+
+    ``start, goal`` are ``(n, 3)``, ``rho`` is ``(n,)``, all C-contiguous float64.
+
+    * ``DISTANCE``: ``length[n]`` = optimal lengths.
+    * ``ALL_WORDS``: ``lens[n, 6]`` and ``segs6[n, 6, 3]``, every word (inf and zero
+      segments where infeasible).
+    * ``SHORTEST``: ``length[n]``, ``segs[n, 3]`` of the representative ``word[n]`` (int8,
+      the first tied word in WORDS order) and ``ties[n, 6]``.
+
+    Unused outputs may be size-0 arrays. The mode test is loop-invariant, so LLVM unswitches
+    it and vectorizes each version of the inner loop.
     """
-    st = math.sin(th)
-    ct = math.cos(th)
-    tol = LEN_TOL * (1.0 + max(abs(x), abs(y)))
-    vlx = x - st
-    vly = y + ct - 1.0
-    vrx = x + st
-    vry = y - ct + 1.0
-    dl = math.hypot(vlx, vly)
-    dr = math.hypot(vrx, vry)
-    wlry = y - ct - 1.0
-    wrly = y + ct + 1.0
-    dlr = math.hypot(vrx, wlry)
-    drl = math.hypot(vlx, wrly)
-    rth = TWO_PI - th if th > 0.0 else 0.0  # mod(-θ)
-    turn = min(th, rth)
-    margin = _PRUNE_MARGIN + 4.0 * tol
-    # the outer-tangent word with the smaller bound first
-    if dl + th <= dr + rth:
-        t, p, q = _lsl(vlx, vly, dl, th, tol)
-        best = t + p + q
-        if dr + rth - margin < best:
-            t, p, q = _rsr(vrx, vry, dr, th, tol)
-            best = min(best, t + p + q)
-    else:
-        t, p, q = _rsr(vrx, vry, dr, th, tol)
-        best = t + p + q
-        if dl + th - margin < best:
-            t, p, q = _lsl(vlx, vly, dl, th, tol)
-            best = min(best, t + p + q)
-    if dlr >= 2.0 - tol and _inner_p(dlr) + turn - margin < best:
-        t, p, q = _lsr(vrx, wlry, dlr, th)
-        best = min(best, t + p + q)
-    if drl >= 2.0 - tol and _inner_p(drl) + turn - margin < best:
-        t, p, q = _rsl(vlx, wrly, drl, th)
-        best = min(best, t + p + q)
-    if dr <= 4.0 + tol and TWO_PI - 0.25 * PI * dr - margin < best:
-        t, p, q = _rlr(math.atan2(vry, vrx), dr, th)
-        best = min(best, t + p + q)
-    if dl <= 4.0 + tol and TWO_PI - 0.25 * PI * dl - margin < best:
-        t, p, q = _lrl(math.atan2(vly, vlx), dl, th)
-        best = min(best, t + p + q)
-    return best
+    n = rho.shape[0]
+    buf = np.empty((7, _BLOCK))
+    res = np.empty((24, _BLOCK))
+    code = np.empty((2, _BLOCK), dtype=np.int64)
+    for b0 in range(0, n, _BLOCK):
+        m = min(_BLOCK, n - b0)
+        _load(start, goal, rho, b0, m, buf)
+        x0, y0, t0, x1, y1, t1, rr = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
+        for j in range(m):
+            r = rr[j]
+            x, y, th = _local(x0[j], y0[j], t0[j], x1[j], y1[j], t1[j], r)
+            sg, ln = _words(x, y, th)
+            if mode == DISTANCE:
+                length[b0 + j] = _min6(ln) * r
+            elif mode == ALL_WORDS:
+                for w in range(6):
+                    ok = ln[w] < INF
+                    res[w, j] = ln[w] * r
+                    for k in range(3):
+                        res[6 + 3 * w + k, j] = sg[3 * w + k] * r if ok else 0.0
+            else:
+                best, bits, rep = _pick(ln)
+                res[0, j] = best * r
+                res[1, j] = _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r
+                res[2, j] = _select(rep, sg[1], sg[4], sg[7], sg[10], sg[13], sg[16]) * r
+                res[3, j] = _select(rep, sg[2], sg[5], sg[8], sg[11], sg[14], sg[17]) * r
+                code[0, j] = rep
+                code[1, j] = bits
+        if mode == ALL_WORDS:
+            for j in range(m):
+                i = b0 + j
+                for w in range(6):
+                    lens[i, w] = res[w, j]
+                    for k in range(3):
+                        segs6[i, w, k] = res[6 + 3 * w + k, j]
+        elif mode == SHORTEST:
+            for j in range(m):
+                i = b0 + j
+                length[i] = res[0, j]
+                segs[i, 0] = res[1, j]
+                segs[i, 1] = res[2, j]
+                segs[i, 2] = res[3, j]
+                word[i] = code[0, j]
+                bits = code[1, j]
+                for w in range(6):
+                    ties[i, w] = (bits >> w) & 1
 
 
-@njit(cache=True)
-def distance_kernel(start, goal, rho, out):  # pragma: no cover - compiled
-    """Optimal lengths ``out[n]`` (length units)."""
-    for i in range(rho.shape[0]):
-        r = rho[i]
-        x, y, th = _local(
-            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-        )
-        out[i] = _distance1(x, y, th) * r
+@njit(**_JIT)
+def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
+    """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units.
 
-
-@njit(cache=True)
-def distance_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
+    The same operations as :func:`batch_kernel`, so the same numbers to the last bit.
+    """
     x, y, th = _local(x0, y0, t0, x1, y1, t1, r)
-    return _distance1(x, y, th) * r
+    sg, ln = _words(x, y, th)
+    best, bits, rep = _pick(ln)
+    return (
+        rep,
+        _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r,
+        _select(rep, sg[1], sg[4], sg[7], sg[10], sg[13], sg[16]) * r,
+        _select(rep, sg[2], sg[5], sg[8], sg[11], sg[14], sg[17]) * r,
+        best * r,
+        bits,
+    )

@@ -84,7 +84,18 @@ ANG_TOL = 1e-12
 
 Array = NDArray[np.float64]
 
+# Headings beyond this are reduced with (exact) fmod before they reach the kernels, whose
+# sine and cosine reduce arguments exactly only up to about 1e6 rad.
+_MAX_ANGLE = 1e6
+_TWO_PI = 2.0 * math.pi
+
 _kernels: ModuleType | None = None
+# size-0 placeholders for the outputs a kernel mode does not write
+_E1 = np.empty(0)
+_E2 = np.empty((0, 6))
+_E3 = np.empty((0, 6, 3))
+_EI = np.empty(0, dtype=np.int8)
+_EB = np.empty((0, 6), dtype=np.bool_)
 
 
 def _k() -> ModuleType:
@@ -119,10 +130,21 @@ def _prepare(
     gl_b = np.broadcast_to(gl, (*lead, 3))
     rho_b = np.broadcast_to(rho, lead)
     n = math.prod(lead)
-    st_f = np.ascontiguousarray(st_b.reshape(n, 3))
-    gl_f = np.ascontiguousarray(gl_b.reshape(n, 3))
-    rho_f = np.ascontiguousarray(rho_b.reshape(n))
+    # C-contiguous and writeable: a read-only input would otherwise make numba compile a
+    # second specialization of the kernel
+    st_f = _headings_reduced(np.require(st_b.reshape(n, 3), requirements="CW"))
+    gl_f = _headings_reduced(np.require(gl_b.reshape(n, 3), requirements="CW"))
+    rho_f = np.require(rho_b.reshape(n), requirements="CW")
     return lead, st_b, gl_b, rho_b, st_f, gl_f, rho_f
+
+
+def _headings_reduced(q: Array) -> Array:
+    """``q`` with headings ``|θ| > _MAX_ANGLE`` replaced by ``fmod(θ, 2π)`` (a copy if so)."""
+    big = np.abs(q[:, 2]) > _MAX_ANGLE
+    if big.any():
+        q = q.copy()
+        q[big, 2] = np.fmod(q[big, 2], _TWO_PI)
+    return q
 
 
 def _scalar_query(
@@ -142,6 +164,9 @@ def _scalar_query(
         return None
     if not all(map(math.isfinite, q)) or not q[6] > 0:
         return None
+    if abs(q[2]) > _MAX_ANGLE or abs(q[5]) > _MAX_ANGLE:
+        t0, t1 = (math.fmod(t, _TWO_PI) if abs(t) > _MAX_ANGLE else t for t in (q[2], q[5]))
+        q = (q[0], q[1], t0, q[3], q[4], t1, q[6])
     return q
 
 
@@ -189,10 +214,11 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """
     q = _scalar_query(start, goal, radius)
     if q is not None:
-        return float(_k().distance_scalar(*q))
+        return float(_k().shortest_scalar(*q)[4])
     lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
     out = np.empty(rho.shape[0])
-    _k().distance_kernel(st, gl, rho, out)
+    k = _k()
+    k.batch_kernel(k.DISTANCE, st, gl, rho, out, _E2, _E3, _EI, _E2, _EB)
     if not lead:
         return float(out[0])
     return out.reshape(lead)
@@ -250,7 +276,8 @@ def _all_words_segments(
     n = rho.shape[0]
     lens = np.empty((n, 6))
     segs = np.empty((n, 6, 3))
-    _k().all_words_kernel(st, gl, rho, lens, segs)
+    k = _k()
+    k.batch_kernel(k.ALL_WORDS, st, gl, rho, _E1, lens, segs, _EI, _E2, _EB)
     return lens.reshape((*lead, 6)), segs.reshape((*lead, 6, 3))
 
 
@@ -301,7 +328,8 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
     segs = np.empty((n, 3))
     length = np.empty(n)
     ties = np.empty((n, 6), dtype=np.bool_)
-    _k().shortest_kernel(st, gl, rho, word, segs, length, ties)
+    k = _k()
+    k.batch_kernel(k.SHORTEST, st, gl, rho, length, _E2, _E3, word, segs, ties)
     return ShortestPaths(
         start=st_b,
         goal=gl_b,
