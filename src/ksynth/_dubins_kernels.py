@@ -82,11 +82,12 @@ _A0, _A1, _A2, _A3, _A4, _A5, _A6, _A7, _A8, _A9, _A10 = (
     -0.019690822004180538,
 )
 
-_JIT = {"cache": True, "error_model": "numpy"}
-_INLINE = {"cache": True, "error_model": "numpy", "inline": "always"}
+# Every function: cached, numpy error model (no Python-style checks such as division by
+# zero, which would block vectorization). Helpers are inlined into the kernels at the
+# numba IR level (inline="always"): LLVM vectorizes only a loop with no calls in it.
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _sincos(x):  # pragma: no cover - compiled
     """``(sin x, cos x)``, 1–2 ulp, branch-free, for ``|x| <= 1e6`` (``k π/2`` exact for
     ``k < 2^23``); :mod:`ksynth.dubins` reduces larger headings with ``fmod`` first."""
@@ -112,7 +113,7 @@ def _sincos(x):  # pragma: no cover - compiled
     return sin_sign * so, cos_sign * co
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _atan2(y, x):  # pragma: no cover - compiled
     """``atan2(y, x)`` in [-π, π], 1–2 ulp, branch-free; ``_atan2(0, 0) = 0``."""
     ax = abs(x)
@@ -144,20 +145,20 @@ def _atan2(y, x):  # pragma: no cover - compiled
     return -a if y < 0.0 else a
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _acos01(c):  # pragma: no cover - compiled
     """``acos(c)`` for ``c`` in [0, 1]."""
     return _atan2(math.sqrt((1.0 - c) * (1.0 + c)), c)
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _mod(a):  # pragma: no cover - compiled
     """``a`` reduced to ``[0, 2π)``, snapped to 0 within ANG_TOL of 0 or 2π."""
     r = a - TWO_PI * np.floor(a * INV_TWO_PI)
     return 0.0 if (r < ANG_TOL) | (r > TWO_PI - ANG_TOL) else r
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
     """Goal in the start frame, unit radius: ``(x, y, θ)``, θ in [0, 2π)."""
     s, c = _sincos(t0)
@@ -168,12 +169,12 @@ def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
     return x, y, _mod(t1 - t0)
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _inner_p(d):  # pragma: no cover - compiled
     return math.sqrt(max((d - 2.0) * (d + 2.0), 0.0))
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _words(x, y, th):  # pragma: no cover - compiled
     """All six words at unit radius: 18 segment lengths ``(t, p, q)`` in WORDS order and
     6 lengths (inf for an infeasible word)."""
@@ -234,13 +235,13 @@ def _words(x, y, th):  # pragma: no cover - compiled
     )
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _min6(lens):  # pragma: no cover - compiled
     a, b, c, d, e, f = lens
     return min(min(min(a, b), min(c, d)), min(e, f))
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _pick(lens):  # pragma: no cover - compiled
     """Best normalised length, tie bits (bit w: word w tied), representative (first tied)."""
     best = _min6(lens)
@@ -254,7 +255,7 @@ def _pick(lens):  # pragma: no cover - compiled
     return best, bits, rep
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _select(rep, a0, a1, a2, a3, a4, a5):  # pragma: no cover - compiled
     """``(a0, ..., a5)[rep]`` as a chain of selects (vectorizes; a tuple index does not)."""
     r = a5
@@ -272,7 +273,7 @@ def _select(rep, a0, a1, a2, a3, a4, a5):  # pragma: no cover - compiled
 _BLOCK = 256
 
 
-@njit(**_INLINE)
+@njit(cache=True, error_model="numpy", inline="always")
 def _load(start, goal, rho, b0, m, buf):  # pragma: no cover - compiled
     for j in range(m):
         i = b0 + j
@@ -289,7 +290,7 @@ def _load(start, goal, rho, b0, m, buf):  # pragma: no cover - compiled
 DISTANCE, ALL_WORDS, SHORTEST = 0, 1, 2
 
 
-@njit(**_JIT)
+@njit(cache=True, error_model="numpy")
 def batch_kernel(
     mode, start, goal, rho, length, lens, segs6, word, segs, ties
 ):  # pragma: no cover - compiled
@@ -354,7 +355,7 @@ def batch_kernel(
                     ties[i, w] = (bits >> w) & 1
 
 
-@njit(**_JIT)
+@njit(cache=True, error_model="numpy")
 def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
     """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units.
 

@@ -132,9 +132,9 @@ def _prepare(
     n = math.prod(lead)
     # C-contiguous and writeable: a read-only input would otherwise make numba compile a
     # second specialization of the kernel
-    st_f = _headings_reduced(np.require(st_b.reshape(n, 3), requirements="CW"))
-    gl_f = _headings_reduced(np.require(gl_b.reshape(n, 3), requirements="CW"))
-    rho_f = np.require(rho_b.reshape(n), requirements="CW")
+    st_f = _headings_reduced(np.require(st_b.reshape(n, 3), requirements=("C", "W")))
+    gl_f = _headings_reduced(np.require(gl_b.reshape(n, 3), requirements=("C", "W")))
+    rho_f = np.require(rho_b.reshape(n), requirements=("C", "W"))
     return lead, st_b, gl_b, rho_b, st_f, gl_f, rho_f
 
 
