@@ -43,3 +43,71 @@ def test_demo_writes_png(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_path_prints_word_segments_length(capsys):
+    assert main(["path", "dubins", "--start", "0", "0", "0", "--goal", "-2", "3", "-2.0"]) == 0
+    out = capsys.readouterr().out
+    assert "word:     LSL" in out
+    # references §4.6: (-2, 3, -2) -> 0 is LSL 3.9230764276; here start 0 -> goal (-2, 3, -2)
+    # has the same optimum as start (-2,3,-2)^{-1}... so check against the closed form
+    from ksynth import dubins
+
+    assert f"{dubins.distance((0, 0, 0), (-2, 3, -2.0)):.10g}" in out
+
+
+def test_path_json_round_trips_and_certifies(tmp_path, capsys):
+    from ksynth import Path
+
+    assert (
+        main(["path", "reeds-shepp", "--start", "1", "1", "0", "--goal", "0", "0", "0", "--json"])
+        == 0
+    )
+    text = capsys.readouterr().out
+    p = Path.from_json(text)
+    assert abs(p.length - 2.1805311155) < 1e-9  # references §4.6
+    f = tmp_path / "p.json"
+    f.write_text(text)
+    assert main(["certify", str(f)]) == 0
+    assert "certified" in capsys.readouterr().out
+    # a longer path to the same goal (a turn forth and back added) is rejected: exit code 1
+    from ksynth import Path as KPath
+
+    worse = KPath(p.system, p.start, [("L+", 0.5), ("L-", 0.5), *p.segments])
+    f.write_text(worse.to_json())
+    assert main(["certify", str(f), "--json"]) == 1
+    assert json.loads(capsys.readouterr().out)["ok"] is False
+
+
+def test_synthesis_and_classify(tmp_path, capsys):
+    png, data = tmp_path / "m.png", tmp_path / "m.nc"
+    args = [
+        "synthesis",
+        "dubins",
+        "--theta",
+        "0",
+        "--resolution",
+        "61",
+        "--out",
+        str(png),
+        "--data",
+        str(data),
+    ]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "LSL=RSR" in out and "jump" in out
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    from ksynth.synthesis.io import read
+
+    m = read(data)
+    assert m.length.shape == (61, 61)
+    assert main(["classify", "dubins", "0.5", "0.4", "0"]) == 0
+    assert "inside the region of LSL = RSR" in capsys.readouterr().out
+    assert main(["classify", "dubins", "3", "-2.0738", "0", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["where"] == "curve" and r["kind"] == "cut"
+
+
+def test_bad_system_is_a_clear_error(capsys):
+    assert main(["path", "tricycle", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2
+    assert "SYSTEM must be one of" in capsys.readouterr().err

@@ -1,4 +1,9 @@
-"""The ``ksynth`` command line. Heavy imports (matplotlib, numba kernels) happen inside commands."""
+"""The ``ksynth`` command line. Heavy imports (matplotlib, numba kernels) happen inside commands.
+
+Commands: ``systems``, ``path``, ``certify``, ``synthesis``, ``classify``, ``demo``. A
+``SYSTEM`` argument is a built-in name (see ``ksynth systems``) or a JSON/TOML file of
+controls (:meth:`ksynth.System.from_file`).
+"""
 
 from __future__ import annotations
 
@@ -6,8 +11,35 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path as FsPath
+from typing import Any
 
 from . import __version__
+
+
+def _system(name: str, radius: float | None = None) -> Any:
+    """A built-in system (with ``radius`` where it has one) or a system file."""
+    from . import systems
+    from .controls import System
+    from .errors import UnknownControlError
+
+    key = name.replace("_", "-").lower()
+    if key in systems.BUILTIN:
+        factory = systems.BUILTIN[key]
+        if radius is not None:
+            if key not in ("dubins", "reeds-shepp", "airplane"):
+                raise UnknownControlError(f"--radius does not apply to system {name!r}")
+            return factory(radius)  # type: ignore[call-arg]
+        return factory()
+    if FsPath(name).is_file():
+        return System.from_file(name)
+    raise UnknownControlError(
+        f"SYSTEM must be one of {', '.join(systems.BUILTIN)} or a JSON/TOML file, got {name!r}"
+    )
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.10g}"
 
 
 def _cmd_systems(args: argparse.Namespace) -> int:
@@ -22,6 +54,198 @@ def _cmd_systems(args: argparse.Namespace) -> int:
         for c in system:
             tw = ", ".join(f"{v:g}" for v in c.twist)
             print(f"    {c.name:<6} twist ({tw:<24}) {c.describe()}")
+    return 0
+
+
+def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: str) -> Any:
+    """The shortest path through the closed forms (and, when present, the generic search)."""
+    from .synthesis.oracle import closed_form_kind
+
+    kind = closed_form_kind(system)
+    try:
+        from .solve import shortest_path  # the generic PMP search (issue 5)
+    except ImportError:
+        shortest_path = None
+    if shortest_path is not None:
+        return shortest_path(system, start, goal, method=method)
+    if kind is None or method == "pmp":
+        from .errors import ControlSetError
+
+        raise ControlSetError(
+            f"system {system.name!r} has no closed form and the generic search is not installed"
+        )
+    from . import dubins, reeds_shepp
+
+    mod = dubins if kind[0] == "dubins" else reeds_shepp
+    return mod.shortest_path(start, goal, kind[1])
+
+
+def _cmd_path(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    system = _system(args.system, args.radius)
+    path = _solve(system, args.start, args.goal, args.method)
+    if args.json:
+        print(path.to_json(indent=2))
+    else:
+        print(f"system:   {system.name}")
+        print(f"word:     {path.word}")
+        gear = [np.sign(c.velocity[0]) if c.velocity[0] != 0 else 1.0 for c in path.controls]
+        segs = ", ".join(
+            f"{c.name} {_fmt(g * t)}"
+            for c, t, g in zip(path.controls, path.durations, gear, strict=True)
+        )
+        print(f"segments: {segs}   (signed: negative = reverse)")
+        print(f"length:   {_fmt(path.length)}")
+        end = path.end()
+        print(f"end:      ({', '.join(_fmt(v) for v in end)})")
+        for k, v in path.meta.items():
+            if isinstance(v, str | int | float):
+                print(f"{k + ':':<9} {v}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from .plot import plot_path
+
+        ax = plot_path(path, circles=True)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best")
+        ax.set_title(f"{system.name}: {path.word}, length {path.length:.6g}")
+        ax.figure.savefig(args.plot, dpi=110, bbox_inches="tight")
+        print(f"wrote {args.plot}", file=sys.stderr)
+    return 0
+
+
+def _cmd_certify(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .path import Path
+    from .pmp import certify
+
+    path = Path.from_dict(json.loads(FsPath(args.file).read_text()))
+    cert = certify(path, tol=args.tol)
+    if args.json:
+        out = {
+            "ok": bool(cert.ok),
+            "reason": cert.reason,
+            "k": np.asarray(cert.k).tolist(),
+            "c": np.asarray(cert.c).tolist(),
+            "H": float(cert.H),
+            "normal": bool(cert.normal),
+            "unique": bool(cert.unique),
+            "margin": float(cert.margin),
+            "residuals": np.asarray(cert.residuals).tolist(),
+            "chattering": bool(cert.chattering),
+            "tol": cert.tol,
+        }
+        print(json.dumps(out, indent=2))
+    else:
+        print(
+            f"verdict:   {'certified' if cert.ok else 'REJECTED'}  ({path.word}, length {_fmt(path.length)})"
+        )
+        print(f"reason:    {cert.reason}")
+        print(f"k:         ({', '.join(_fmt(v) for v in np.atleast_1d(cert.k))})")
+        print(f"c:         {np.array2string(np.asarray(cert.c), precision=10)}")
+        print(
+            f"H:         {cert.H:g} ({'normal' if cert.normal else 'abnormal'}), unique: {cert.unique}"
+        )
+        print(f"margin:    {cert.margin:.3e}")
+        print(f"residual:  {float(np.abs(cert.residuals).max(initial=0.0)):.3e}")
+    return 0 if cert.ok else 1
+
+
+def _progress_bar() -> Any:
+    def report(fraction: float, message: str) -> None:
+        n = int(30 * fraction)
+        print(
+            f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%} {message:<20}", end="", file=sys.stderr
+        )
+        if fraction >= 1:
+            print(file=sys.stderr)
+
+    return report
+
+
+def _cmd_synthesis(args: argparse.Namespace) -> int:
+    import time
+
+    from .synthesis import synthesis
+
+    system = _system(args.system, args.radius)
+    t0 = time.perf_counter()
+    progress = _progress_bar() if args.resolution >= 401 and sys.stderr.isatty() else None
+    m = synthesis(
+        system, args.theta, extent=args.extent, resolution=args.resolution, progress=progress
+    )
+    dt = time.perf_counter() - t0
+    print(m)
+    print(f"computed in {dt:.2f} s")
+    for r in sorted(m.regions, key=lambda r: -r.area):
+        print(f"  region {r.name:<28} area {r.area:.4f}")
+    for kind in ("cut", "jump", "degenerate"):
+        n = [c for c in m.curves if c.kind == kind]
+        print(f"  {kind:<10} curves: {len(n)} ({sum(len(c.points) for c in n)} points)")
+    if args.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        ax = m.plot()
+        ax.figure.savefig(args.out, dpi=110, bbox_inches="tight")
+        print(f"wrote {args.out}")
+    if args.data:
+        if str(args.data).endswith(".zarr"):
+            m.to_zarr(args.data)
+        else:
+            m.to_netcdf(args.data)
+        print(f"wrote {args.data}")
+    return 0
+
+
+def _cmd_classify(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .synthesis import classify
+
+    system = _system(args.system, args.radius)
+    r = classify(system, args.pose, goal=args.goal)
+    if args.json:
+        out = {
+            "where": r.where,
+            "label": sorted(r.label),
+            "kind": r.kind,
+            "tangent": None if r.tangent is None else r.tangent.tolist(),
+            "sides": [
+                {
+                    "label": sorted(s.label),
+                    "word": s.word,
+                    "length": s.length,
+                    "k": np.nan_to_num(s.k).tolist(),
+                    "c": float(np.nan_to_num(s.c)),
+                    "value_gradient": np.nan_to_num(s.value_gradient).tolist(),
+                }
+                for s in r.sides
+            ],
+            "lengths": {w: (v if np.isfinite(v) else None) for w, v in r.lengths.items()},
+        }
+        print(json.dumps(out, indent=2))
+        return 0
+    label = " = ".join(sorted(r.label))
+    if r.where == "region":
+        print(f"inside the region of {label}")
+    else:
+        assert r.tangent is not None or r.kind != "cut"
+        tangent = (
+            "" if r.tangent is None else f", tangent ({_fmt(r.tangent[0])}, {_fmt(r.tangent[1])})"
+        )
+        print(
+            f"on a {r.kind} curve between {' | '.join(' = '.join(sorted(s.label)) for s in r.sides)}{tangent}"
+        )
+    for s in r.sides:
+        print(f"  side {' = '.join(sorted(s.label))}: length {_fmt(s.length)}, k ({_fmt(s.k[0])}, "
+              f"{_fmt(s.k[1])}), c {_fmt(s.c)}, ∇T ({', '.join(_fmt(v) for v in s.value_gradient)})")  # fmt: skip
+    finite = sorted((v, w) for w, v in r.lengths.items() if np.isfinite(v))
+    print("  word lengths: " + ", ".join(f"{w} {_fmt(v)}" for v, w in finite))
     return 0
 
 
@@ -44,6 +268,42 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("systems", help="list the built-in systems and their controls")
     p.add_argument("--json", action="store_true", help="print the systems as JSON")
     p.set_defaults(func=_cmd_systems)
+
+    pose = {"nargs": 3, "type": float, "metavar": ("X", "Y", "TH")}
+    p = sub.add_parser("path", help="the shortest path between two poses")
+    p.add_argument("system", metavar="SYSTEM", help="built-in name or JSON/TOML file")
+    p.add_argument("--start", required=True, **pose)  # type: ignore[arg-type]
+    p.add_argument("--goal", required=True, **pose)  # type: ignore[arg-type]
+    p.add_argument("--radius", type=float, help="turning radius (dubins, reeds-shepp, airplane)")
+    p.add_argument("--method", default="auto", choices=["auto", "analytic", "pmp"])
+    p.add_argument("--json", action="store_true", help="print the Path as JSON (Path.from_dict)")
+    p.add_argument("--plot", metavar="FILE", help="draw the path with its turning circles")
+    p.set_defaults(func=_cmd_path)
+
+    p = sub.add_parser("certify", help="check a path (JSON) against the PMP necessary conditions")
+    p.add_argument("file", metavar="PATH.json")
+    p.add_argument("--tol", type=float, default=1e-9)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_certify)
+
+    p = sub.add_parser("synthesis", help="the control synthesis on a θ slice (goal at the origin)")
+    p.add_argument("system", metavar="SYSTEM")
+    p.add_argument("--theta", type=float, default=0.0, help="start heading of the slice (rad)")
+    p.add_argument("--extent", nargs=4, type=float, default=[-4.0, 4.0, -4.0, 4.0],
+                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"))  # fmt: skip
+    p.add_argument("--resolution", type=int, default=401, help="grid nodes per axis")
+    p.add_argument("--radius", type=float)
+    p.add_argument("--out", metavar="PNG", help="draw the map")
+    p.add_argument("--data", metavar="FILE", help="write the map (.zarr directory or .nc file)")
+    p.set_defaults(func=_cmd_synthesis)
+
+    p = sub.add_parser("classify", help="inside which region, or on which curve, a start lies")
+    p.add_argument("system", metavar="SYSTEM")
+    p.add_argument("pose", nargs=3, type=float, metavar=("X", "Y", "TH"))
+    p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0], metavar=("X", "Y", "TH"))
+    p.add_argument("--radius", type=float)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_classify)
 
     p = sub.add_parser("demo", help="compute and draw the demo figure into a PNG")
     p.add_argument("--out", default="ksynth-demo.png", help="PNG file (default: %(default)s)")

@@ -66,6 +66,7 @@ def plot_path(
     """
     if path.dim != 2:
         raise DimensionMismatchError("plot_path draws planar paths; path is 3-D")
+    fresh = ax is None
     ax = _axes(ax)
     names = path.system.names
     poses = path.poses()
@@ -89,7 +90,8 @@ def plot_path(
     draw_pose(ax, path.end(), pose_size, color="tab:red")
     text = label if label is not None else f"{path.word}  ({path.length:.4g})"
     ax.plot([], [], color="k", lw=0, label=text)
-    ax.set_aspect("equal", adjustable="datalim")
+    if fresh:
+        ax.set_aspect("equal", adjustable="datalim")
     return ax
 
 

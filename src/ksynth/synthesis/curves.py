@@ -247,8 +247,9 @@ def locate_edges(
     kind[resolved & ~jump & ~same] = 0
     # Report the end of the bracket where the two sides' lengths agree best: they differ
     # only where a side's word stops existing exactly at the point.
-    gap_lo = np.abs(side_min(lens_lo, ma) - side_min(lens_lo, mb))
-    gap_hi = np.abs(side_min(lens_hi, ma) - side_min(lens_hi, mb))
+    with np.errstate(invalid="ignore"):  # inf - inf where neither side exists: nan, never chosen
+        gap_lo = np.abs(side_min(lens_lo, ma) - side_min(lens_lo, mb))
+        gap_hi = np.abs(side_min(lens_hi, ma) - side_min(lens_hi, mb))
     t_rep = np.where(nested, t_star, np.where(gap_lo <= gap_hi, lo, hi))
     pts = a0 + t_rep[:, None] * (a1 - a0)
     out = Crossings(pts, kind, _bits(ma), _bits(mb), wa, wb, squares)

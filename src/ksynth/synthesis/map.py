@@ -143,7 +143,7 @@ class SynthesisMap:
 
     def to_zarr(self, path: str) -> None:
         """Write the map to a zarr store (needs xarray + zarr)."""
-        self.to_xarray().to_zarr(path, mode="w")
+        self.to_xarray().to_zarr(path, mode="w", consolidated=False)
 
 
 def _grid(extent: Sequence[float], resolution: int | Sequence[int]) -> tuple[Array, Array]:

@@ -1,0 +1,60 @@
+"""Synthesis maps round-trip through xarray, netCDF and zarr."""
+
+import numpy as np
+import pytest
+
+from ksynth import systems, synthesis
+from ksynth.synthesis.io import from_xarray, read
+
+pytest.importorskip("xarray")
+
+
+@pytest.fixture(scope="module")
+def m():
+    return synthesis(systems.dubins(0.8), 0.4, extent=(-3, 3, -3, 3), resolution=41)
+
+
+def same(a, b):
+    for f in ("x", "y", "word", "length", "tie", "k", "c", "segments"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    assert a.tie_classes == b.tie_classes and a.words == b.words and a.system == b.system
+    assert a.theta == b.theta and len(a.curves) == len(b.curves)
+    for p, q in zip(a.curves, b.curves, strict=True):
+        assert p.kind == q.kind and p.sides == q.sides
+        np.testing.assert_array_equal(p.points, q.points)
+    assert [r.label for r in a.regions] == [r.label for r in b.regions]
+
+
+def test_xarray_round_trip(m):
+    ds = m.to_xarray()
+    assert ds["length"].dims == ("y", "x")
+    assert "goal at the origin" in ds.attrs["convention"]
+    same(m, from_xarray(ds))
+
+
+def test_netcdf_and_zarr(m, tmp_path):
+    m.to_netcdf(str(tmp_path / "m.nc"))
+    same(m, read(tmp_path / "m.nc"))
+    pytest.importorskip("zarr")
+    m.to_zarr(str(tmp_path / "m.zarr"))
+    same(m, read(tmp_path / "m.zarr"))
+
+
+def test_regions_to_shapely_cover_the_grid(m):
+    shapely = pytest.importorskip("shapely")
+    total = sum(r.to_shapely().area for r in m.regions)
+    dx, dy = m.x[1] - m.x[0], m.y[1] - m.y[0]
+    assert total == pytest.approx(len(m.x) * len(m.y) * dx * dy)
+    r = max(m.regions, key=lambda r: r.area)
+    xx, yy = np.meshgrid(m.x, m.y)
+    assert np.array_equal(shapely.contains_xy(r.to_shapely(), xx, yy), r.mask)
+
+
+def test_plot_draws(m):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = m.plot()
+    assert "goal at the origin" in ax.get_title()
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("jump" in t for t in labels) and any("cut" in t for t in labels)
