@@ -63,11 +63,11 @@ def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: s
 
     kind = closed_form_kind(system)
     try:
-        from .solve import shortest_path  # the generic PMP search (issue 5)
-    except ImportError:
-        shortest_path = None
-    if shortest_path is not None:
-        return shortest_path(system, start, goal, method=method)
+        from .solve import shortest_path as generic  # the generic PMP search (issue 5)
+    except ImportError:  # pragma: no cover - only before the search lands
+        generic = None
+    if generic is not None:
+        return generic(system, start, goal, method=method)
     if kind is None or method == "pmp":
         from .errors import ControlSetError
 

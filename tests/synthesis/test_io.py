@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from ksynth import systems, synthesis
+from ksynth import synthesis, systems
 from ksynth.synthesis.io import from_xarray, read
 
 pytest.importorskip("xarray")
