@@ -129,8 +129,8 @@ def test_distance_equals_min_all_words_equals_shortest():
 
 
 @pytest.mark.parametrize("heading", [0.0, 0.5, np.pi / 2, np.pi, -2.0, None])
-def test_pruned_distance_equals_full_minimum_near_the_start(heading):
-    # CCC words win only close to the start: exercise the lower-bound pruning there
+def test_distance_equals_full_minimum_near_the_start(heading):
+    # CCC words win only close to the start: distance must still be min(all_words) there
     rng = np.random.default_rng(18)
     n = 100_000
     g = random_poses(rng, n, scale=3.0)

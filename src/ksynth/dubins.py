@@ -126,16 +126,21 @@ def _prepare(
     gl = _validate.finite(goal, "goal", (3,))
     rho = _validate.positive(radius, "radius")
     lead = _validate.broadcast(("start", st, 1), ("goal", gl, 1), ("radius", rho, 0))
-    st_b = np.broadcast_to(st, (*lead, 3))
+    st_b = np.broadcast_to(st, (*lead, 3))  # read-only views, for the result
     gl_b = np.broadcast_to(gl, (*lead, 3))
     rho_b = np.broadcast_to(rho, lead)
     n = math.prod(lead)
-    # C-contiguous and writeable: a read-only input would otherwise make numba compile a
-    # second specialization of the kernel
-    st_f = _headings_reduced(np.require(st_b.reshape(n, 3), requirements=("C", "W")))
-    gl_f = _headings_reduced(np.require(gl_b.reshape(n, 3), requirements=("C", "W")))
-    rho_f = np.require(rho_b.reshape(n), requirements=("C", "W"))
-    return lead, st_b, gl_b, rho_b, st_f, gl_f, rho_f
+    st_f = _flat(st, st_b, (n, 3))
+    gl_f = _flat(gl, gl_b, (n, 3))
+    rho_f = _flat(rho, rho_b, (n,))
+    return lead, st_b, gl_b, rho_b, _headings_reduced(st_f), _headings_reduced(gl_f), rho_f
+
+
+def _flat(a: Array, a_b: Array, shape: tuple[int, ...]) -> Array:
+    """``a`` broadcast and reshaped to ``shape``: C-contiguous and writeable (a read-only
+    array would make numba compile a second specialization); copied only if needed."""
+    src = a if a.shape == a_b.shape else a_b
+    return np.require(src.reshape(shape), requirements=("C", "W"))
 
 
 def _headings_reduced(q: Array) -> Array:
@@ -199,9 +204,10 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     Notes
     -----
     The minimum over the six words of Shkel & Lumelsky (2001) / LaValle (2006, §15.3.1),
-    references §4.1. Words whose lower bound (straight part plus the net turn, or
-    ``π + 2 acos(|w|/4)`` for CCC) exceeds the best length found are skipped; the result
-    equals ``all_words(...).min(-1)`` exactly.
+    references §4.1. All six words are evaluated by the same branch-free, vectorized code
+    as :func:`all_words` and :func:`shortest`, so the result equals
+    ``all_words(...).min(-1)`` and ``shortest(...).length`` exactly (bit for bit).
+    About 40–50 ns per query on the 2-core development machine (``benchmarks/bench_dubins.py``).
 
     Examples
     --------
