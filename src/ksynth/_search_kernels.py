@@ -1,0 +1,1542 @@
+"""Numba kernels of the generic PMP search (:mod:`ksynth.solve`), internal.
+
+Everything here works in a *normalised* frame: the start is the identity pose, the goal is
+``g = start⁻¹ ∘ goal`` (left-invariance, references §1.1), and the twists are scaled so
+that the fastest rotation has rate 1 and the fastest body point speed is 1 (see
+:func:`ksynth.solve._normalise`). A system is passed as three arrays:
+
+``tw`` (m, 3)
+    body twists ``(vx, vy, ω)``;
+``cb`` (m, 2)
+    body rotation centres ``(-vy/ω, vx/ω)`` (zero for translations);
+``rot`` (m,)
+    True for rotations.
+
+The multiplier is ``μ = (k1, k2, c)`` with the PMP ``c`` (references §2.1); since the start
+is the identity, the spatial twist of control ``u`` at the start is its body twist, so
+``H_u(start) = μ · tw[u]``.
+
+The pieces (references §2.4–2.8, §3.2–3.4):
+
+* :func:`_integrate` follows a normal extremal: the active control is the maximiser of
+  ``H``; the next switch is the first upward crossing of another control's switching
+  function, in closed form (references §2.5); ties at a switch are broken by the first
+  and second derivatives (references §2.4).
+* :func:`_scan_arc` scans one arc of the curve of multipliers that are consistent with
+  ``H`` at *both* ends (see :mod:`ksynth.solve`), records a scalar residual per visit of
+  the goal's active control, and brackets and bisects its sign changes.
+* :func:`_singular_family` follows the isolated multipliers with ``|k| |v| = H`` (a
+  translation of speed ``|v|`` can run along the control line: a singular arc, references
+  §2.6) and branches at each singular encounter; the free duration of the singular arc
+  enters the residual linearly, so it is solved exactly.
+* :func:`_whirls` solves the ``k = 0`` family (all rotations of the extreme rate tie;
+  references §2.2, §2.7) in closed form for up to three segments.
+* :func:`_polish` is Newton's method on the square Lagrange system of a fixed word
+  (references §3.2: endpoint = goal and ``A(t) μ = 1``), :func:`_margin` the exact maximum
+  condition (references §2.3, §2.5).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * math.pi
+INF = math.inf
+
+#: Hamiltonian values within this of ``H`` count as tied (μ is a unit vector).
+TIE_H = 1e-9
+#: First/second derivative thresholds of the tie-break rule.
+EPS_D = 1e-10
+#: Largest number of segments of one integrated extremal.
+MAXSEG = 64
+#: Largest number of visits of the goal's control recorded per extremal.
+NJ = 24
+#: Candidate slots.
+MAXC = 512
+#: Largest number of segments of a candidate path.
+MAXN = MAXSEG + 2
+
+
+# ---------------------------------------------------------------------------------------
+# small helpers
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _mod2pi(a):  # pragma: no cover - compiled
+    r = a - TWO_PI * math.floor(a / TWO_PI)
+    if r >= TWO_PI:
+        r -= TWO_PI
+    if r < 0.0:
+        r = 0.0
+    return r
+
+
+@njit(cache=True)
+def _wrap(a):  # pragma: no cover - compiled
+    r = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    if r <= -math.pi:
+        r += TWO_PI
+    if r > math.pi:
+        r -= TWO_PI
+    return r
+
+
+@njit(cache=True)
+def _flow(x, y, th, vx, vy, w, t):  # pragma: no cover - compiled
+    """Exact flow of a body twist from ``(x, y, th)`` for time ``t`` (references §1.2)."""
+    phi = w * t
+    if phi == 0.0:
+        s1 = 1.0
+        s2 = 0.0
+    elif abs(phi) < 1e-4:
+        p2 = phi * phi
+        s1 = 1.0 - p2 / 6.0 + p2 * p2 / 120.0
+        s2 = phi * (0.5 - p2 / 24.0 + p2 * p2 / 720.0)
+    else:
+        s1 = math.sin(phi) / phi
+        h = 0.5 * phi
+        sh = math.sin(h)
+        s2 = sh * (sh / h)
+    bx = t * (vx * s1 - vy * s2)
+    by = t * (vx * s2 + vy * s1)
+    c = math.cos(th)
+    s = math.sin(th)
+    return x + c * bx - s * by, y + s * bx + c * by, th + phi
+
+
+@njit(cache=True)
+def _hval(k1, k2, c, tw, j, x, y, cth, sth):  # pragma: no cover - compiled
+    """``H_j`` at pose ``(x, y, θ)`` (``cth, sth = cos θ, sin θ``)."""
+    vx = cth * tw[j, 0] - sth * tw[j, 1]
+    vy = sth * tw[j, 0] + cth * tw[j, 1]
+    return k1 * vx + k2 * vy + tw[j, 2] * (k1 * y - k2 * x + c)
+
+
+@njit(cache=True)
+def _coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth):  # pragma: no cover - compiled
+    """Switching-function coefficients of ``H_j`` along control ``u`` from a pose.
+
+    Rotation ``u`` (rate ω): ``H_j(τ) = C + A cos ωτ + B sin ωτ``. Translation ``u``:
+    ``H_j(τ) = C + B τ`` (``A = 0``). References §2.5.
+    """
+    if rot[u]:
+        rux = x + cth * cb[u, 0] - sth * cb[u, 1]
+        ruy = y + sth * cb[u, 0] + cth * cb[u, 1]
+        if rot[j]:
+            wj = tw[j, 2]
+            dbx = cb[j, 0] - cb[u, 0]
+            dby = cb[j, 1] - cb[u, 1]
+            dx = cth * dbx - sth * dby
+            dy = sth * dbx + cth * dby
+            C = wj * (k1 * ruy - k2 * rux + c)
+            A = wj * (k1 * dy - k2 * dx)
+            B = wj * (k1 * dx + k2 * dy)
+            return A, B, C
+        vx = cth * tw[j, 0] - sth * tw[j, 1]
+        vy = sth * tw[j, 0] + cth * tw[j, 1]
+        return k1 * vx + k2 * vy, -(k1 * vy - k2 * vx), 0.0
+    Vx = cth * tw[u, 0] - sth * tw[u, 1]
+    Vy = sth * tw[u, 0] + cth * tw[u, 1]
+    if rot[j]:
+        wj = tw[j, 2]
+        rjx = x + cth * cb[j, 0] - sth * cb[j, 1]
+        rjy = y + sth * cb[j, 0] + cth * cb[j, 1]
+        C = wj * (k1 * rjy - k2 * rjx + c)
+        B = wj * (k1 * Vy - k2 * Vx)
+        return 0.0, B, C
+    vx = cth * tw[j, 0] - sth * tw[j, 1]
+    vy = sth * tw[j, 0] + cth * tw[j, 1]
+    return 0.0, 0.0, k1 * vx + k2 * vy
+
+
+@njit(cache=True)
+def _rises(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth):  # pragma: no cover - compiled
+    """First and second derivatives at τ = 0 of ``H_b`` along control ``a``."""
+    A, B, _C = _coef(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth)
+    if rot[a]:
+        w = tw[a, 2]
+        return w * B, -w * w * A
+    return B, 0.0
+
+
+@njit(cache=True)
+def _valid_among(k1, k2, c, tw, cb, rot, a, cand, nc, x, y, cth, sth):  # pragma: no cover
+    """Whether following ``a`` keeps every tied control ``cand[:nc]`` from rising, and the
+    largest first derivative among them (a score: lower is safer)."""
+    ok = True
+    worst = -INF
+    for q in range(nc):
+        b = cand[q]
+        if b == a:
+            continue
+        d1, d2 = _rises(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth)
+        if d1 > worst:
+            worst = d1
+        if d1 > EPS_D:
+            ok = False
+        elif d1 > -EPS_D and d2 > EPS_D:
+            ok = False
+    return ok, worst
+
+
+@njit(cache=True)
+def _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: no cover
+    """The control to follow from a pose where several controls may tie (references §2.4).
+
+    Candidates are the controls with ``H_j >= H - TIE_H``. A candidate is valid when no
+    other candidate rises along it (first derivative, then second). The preferred control
+    ``pref`` wins when valid; otherwise the valid candidate with the most negative largest
+    first derivative; with no valid candidate, the least bad one.
+    """
+    m = tw.shape[0]
+    cth = math.cos(th)
+    sth = math.sin(th)
+    nc = 0
+    best_h = -INF
+    best_j = -1
+    for j in range(m):
+        if skip[j]:
+            continue
+        h = _hval(k1, k2, c, tw, j, x, y, cth, sth)
+        if h > best_h:
+            best_h = h
+            best_j = j
+        if h >= H - TIE_H:
+            cand[nc] = j
+            nc += 1
+    if nc == 0:
+        return best_j
+    if nc == 1:
+        return cand[0]
+    pick = -1
+    pick_score = INF
+    bad = -1
+    bad_score = INF
+    for q in range(nc):
+        a = cand[q]
+        ok, worst = _valid_among(k1, k2, c, tw, cb, rot, a, cand, nc, x, y, cth, sth)
+        if ok:
+            if a == pref:
+                return a
+            if worst < pick_score:
+                pick_score = worst
+                pick = a
+        elif worst < bad_score:
+            bad_score = worst
+            bad = a
+    if pick >= 0:
+        return pick
+    return bad
+
+
+@njit(cache=True)
+def _next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma: no cover
+    """Time to the next upward crossing of ``H`` by another control along ``u``, and
+    which control crosses (references §2.5). ``(inf, -1)`` when none ever does.
+
+    A crossing with ``(H - C)/R > 1 - ztol`` is a tangency and is ignored (used at singular
+    multipliers, where controls touch ``H`` exactly at the encounter)."""
+    m = tw.shape[0]
+    cth = math.cos(th)
+    sth = math.sin(th)
+    best = INF
+    jev = -1
+    if rot[u]:
+        w = tw[u, 2]
+        a = abs(w)
+        s = 1.0 if w > 0 else -1.0
+        for j in range(m):
+            if j == u or skip[j]:
+                continue
+            A, B, C = _coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth)
+            R = math.hypot(A, B)
+            if R <= 1e-15:
+                continue
+            z = (H - C) / R
+            if z >= 1.0 - ztol or z <= -1.0:
+                continue
+            alpha = math.acos(z)
+            phi0 = math.atan2(s * B, A)
+            ang = _mod2pi(phi0 - alpha)
+            if ang < 1e-12:
+                ang += TWO_PI
+            tau = ang / a
+            if tau < best:
+                best = tau
+                jev = j
+    else:
+        for j in range(m):
+            if j == u or skip[j] or not rot[j]:
+                continue
+            A, B, C = _coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth)
+            if B <= 1e-15:
+                continue
+            gap = H - C
+            if gap <= 1e-13:
+                continue
+            tau = gap / B
+            if tau < best:
+                best = tau
+                jev = j
+    return best, jev
+
+
+@njit(cache=True)
+def _integrate(
+    k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tmax, nmax,
+    nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, n0, cand,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Follow the normal extremal of ``μ`` (with ``max H = H``) from a pose.
+
+    Segments are appended to the ``seg_*`` arrays from index ``n0``. ``u < 0`` selects the
+    first control by the maximum condition. With ``nsing > 0`` the headings ``sing_th``
+    at which a singular translation aligns with ``k`` are *events*: integration stops there.
+
+    Returns
+    -------
+    n : int
+        Index after the last segment written.
+    status : int
+        0 reached ``Tmax`` or ``nmax``; 1 stopped at a singular event (the pose after the
+        last segment is the event pose); 2 no switch ever (the last segment is infinite and
+        was cut at ``Tmax``).
+    x, y, th, t, u
+        State after the last segment.
+    """
+    if u < 0:
+        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, -1, cand)
+    n = n0
+    while n < nmax and t < Tmax:
+        tau, jev = _next_switch(
+            k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, 1e-10 if nsing > 0 else 0.0
+        )
+        status = 0
+        if nsing > 0 and rot[u]:
+            w = tw[u, 2]
+            a = abs(w)
+            s = 1.0 if w > 0 else -1.0
+            for q in range(nsing):
+                ang = _mod2pi(s * (sing_th[q] - th))
+                if ang < 1e-12:
+                    ang += TWO_PI
+                te = ang / a
+                # an encounter wins a near-simultaneous regular switch: at the tangency
+                # the rotations tie with the translation (the switch is an exit option)
+                if te <= tau * (1.0 + 1e-9) + 1e-12:
+                    tau = te
+                    status = 1
+        dur = tau
+        cut = False
+        if t + dur > Tmax:
+            dur = Tmax - t
+            cut = True
+        seg_u[n] = u
+        seg_x[n] = x
+        seg_y[n] = y
+        seg_th[n] = th
+        seg_t0[n] = t
+        seg_d[n] = dur
+        n += 1
+        x, y, th = _flow(x, y, th, tw[u, 0], tw[u, 1], tw[u, 2], dur)
+        t += dur
+        if cut:
+            if jev < 0 and status == 0:
+                return n, 2, x, y, th, t, u
+            return n, 0, x, y, th, t, u
+        if status == 1:
+            return n, 1, x, y, th, t, u
+        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, jev, cand)
+    return n, 0, x, y, th, t, u
+
+
+# ---------------------------------------------------------------------------------------
+# residual of a visit of the goal's control
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _visit(k1, k2, tw, cb, rot, j, sx, sy, sth, sdur, gx, gy, gth, rgx, rgy):  # pragma: no cover
+    """Residual of a segment of the goal's control ``j`` (references §2.2 control line).
+
+    Rotation ``j``: both the segment's world centre and the goal's centre of ``j`` lie at
+    the same signed distance from the control line, so they differ along ``k``: the
+    residual is ``k̂ · (r_seg - r_goal)``. Translation ``j``: the segment's heading is the
+    goal heading or its mirror about ``k``; on the right branch the residual is the
+    perpendicular offset of the goal from the segment's line.
+
+    Returns ``(defined, e, tau_goal)``: ``tau_goal`` is the time into the segment at which
+    the goal heading (rotation) or the goal's foot point (translation) is reached.
+    """
+    kn = math.hypot(k1, k2)
+    if kn < 1e-13:
+        return False, 0.0, 0.0
+    cth = math.cos(sth)
+    snt = math.sin(sth)
+    if rot[j]:
+        rx = sx + cth * cb[j, 0] - snt * cb[j, 1]
+        ry = sy + snt * cb[j, 0] + cth * cb[j, 1]
+        e = (k1 * (rx - rgx) + k2 * (ry - rgy)) / kn
+        w = tw[j, 2]
+        s = 1.0 if w > 0 else -1.0
+        ang = _mod2pi(s * (gth - sth))
+        if ang > TWO_PI - 1e-11:
+            ang = 0.0
+        return True, e, ang / abs(w)
+    if abs(_wrap(sth - gth)) > 1e-7:
+        return False, 0.0, 0.0
+    vx = cth * tw[j, 0] - snt * tw[j, 1]
+    vy = snt * tw[j, 0] + cth * tw[j, 1]
+    sp = math.hypot(vx, vy)
+    ux = vx / sp
+    uy = vy / sp
+    dx = gx - sx
+    dy = gy - sy
+    e = dx * uy - dy * ux
+    along = dx * ux + dy * uy
+    return True, e, along / sp
+
+
+# ---------------------------------------------------------------------------------------
+# candidate store
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _add_candidate(
+    cw, cd, cn, cmu, cT, cfam, ncand, word, dur, n, k1, k2, c, H, fam,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Store a candidate (merging equal neighbours and dropping zero segments)."""
+    if ncand >= cw.shape[0]:
+        # replace the worst candidate when full
+        worst = 0
+        for q in range(ncand):
+            if cT[q] > cT[worst]:
+                worst = q
+        slot = worst
+    else:
+        slot = ncand
+        ncand += 1
+    m = 0
+    T = 0.0
+    for q in range(n):
+        d = dur[q]
+        if d <= 1e-14:
+            continue
+        if m > 0 and cw[slot, m - 1] == word[q]:
+            cd[slot, m - 1] += d
+        else:
+            if m >= cw.shape[1]:
+                break
+            cw[slot, m] = word[q]
+            cd[slot, m] = d
+            m += 1
+        T += d
+    cn[slot] = m
+    cmu[slot, 0] = k1 / H
+    cmu[slot, 1] = k2 / H
+    cmu[slot, 2] = c / H
+    cT[slot] = T
+    cfam[slot] = fam
+    return ncand, T
+
+
+# ---------------------------------------------------------------------------------------
+# the curve of consistent multipliers: arcs of great circles
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _goal_twists(tw, gx, gy, gth, out):  # pragma: no cover - compiled
+    """Spatial twists of every control at the goal pose, ``(m, 3)`` (references §2.2)."""
+    c = math.cos(gth)
+    s = math.sin(gth)
+    for j in range(tw.shape[0]):
+        w = tw[j, 2]
+        out[j, 0] = c * tw[j, 0] - s * tw[j, 1] + w * gy
+        out[j, 1] = s * tw[j, 0] + c * tw[j, 1] - w * gx
+        out[j, 2] = w
+
+
+@njit(cache=True)
+def _arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
+    """The arc of unit multipliers with ``i`` maximal at the start, ``j`` maximal at the
+    goal, both with the same ``H >= 0``.
+
+    The set is the great circle ``μ · (ξ_j(g) - ξ_i(0)) = 0`` cut by the half-spaces of
+    the maximum conditions at both ends and ``H >= 0``; each cuts a closed half circle, so
+    the set is one arc ``[lo, hi]`` of the angle ψ in ``μ = cos ψ e1 + sin ψ e2``.
+    Returns ``(nonempty, lo, hi)``; ``basis`` receives ``e1, e2`` (rows).
+    """
+    m = tw.shape[0]
+    nx = xg[j, 0] - tw[i, 0]
+    ny = xg[j, 1] - tw[i, 1]
+    nz = xg[j, 2] - tw[i, 2]
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nn < 1e-12:
+        return False, 0.0, 0.0
+    nx /= nn
+    ny /= nn
+    nz /= nn
+    # e1: unit vector orthogonal to n
+    if abs(nx) <= abs(ny) and abs(nx) <= abs(nz):
+        ax, ay, az = 1.0, 0.0, 0.0
+    elif abs(ny) <= abs(nz):
+        ax, ay, az = 0.0, 1.0, 0.0
+    else:
+        ax, ay, az = 0.0, 0.0, 1.0
+    d = ax * nx + ay * ny + az * nz
+    e1x = ax - d * nx
+    e1y = ay - d * ny
+    e1z = az - d * nz
+    e1n = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    e1x /= e1n
+    e1y /= e1n
+    e1z /= e1n
+    e2x = ny * e1z - nz * e1y
+    e2y = nz * e1x - nx * e1z
+    e2z = nx * e1y - ny * e1x
+    basis[0, 0] = e1x
+    basis[0, 1] = e1y
+    basis[0, 2] = e1z
+    basis[1, 0] = e2x
+    basis[1, 1] = e2y
+    basis[1, 2] = e2z
+    have = False
+    lo = 0.0
+    hi = 0.0
+    for q in range(2 * m + 1):
+        if q < m:
+            if q == i:
+                continue
+            wx = tw[i, 0] - tw[q, 0]
+            wy = tw[i, 1] - tw[q, 1]
+            wz = tw[i, 2] - tw[q, 2]
+        elif q < 2 * m:
+            r = q - m
+            if r == j:
+                continue
+            wx = xg[j, 0] - xg[r, 0]
+            wy = xg[j, 1] - xg[r, 1]
+            wz = xg[j, 2] - xg[r, 2]
+        else:
+            wx = tw[i, 0]
+            wy = tw[i, 1]
+            wz = tw[i, 2]
+        a = wx * e1x + wy * e1y + wz * e1z
+        b = wx * e2x + wy * e2y + wz * e2z
+        if math.hypot(a, b) < 1e-14:
+            continue
+        beta = math.atan2(b, a)
+        if not have:
+            lo = beta - 0.5 * math.pi
+            hi = beta + 0.5 * math.pi
+            have = True
+            continue
+        mid = 0.5 * (lo + hi)
+        beta = beta + TWO_PI * math.floor((mid - beta + math.pi) / TWO_PI)
+        l2 = beta - 0.5 * math.pi
+        h2 = beta + 0.5 * math.pi
+        if l2 > lo:
+            lo = l2
+        if h2 < hi:
+            hi = h2
+        if lo > hi:
+            return False, 0.0, 0.0
+    if not have:
+        lo = -math.pi
+        hi = math.pi
+    return True, lo, hi
+
+
+# ---------------------------------------------------------------------------------------
+# regular family: scan an arc
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _sample(
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, out_e, out_t0, out_def, out_h, out_k,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Integrate the extremal of ``μ(ψ)`` and record the visits of ``j``.
+
+    Returns the number of visits; ``out_*[q]`` hold the residual, the start time of the
+    visit, whether the residual is defined, the hash of the word up to the visit and the
+    number of segments up to and including it.
+    """
+    cp = math.cos(psi)
+    sp = math.sin(psi)
+    k1 = cp * basis[0, 0] + sp * basis[1, 0]
+    k2 = cp * basis[0, 1] + sp * basis[1, 1]
+    c = cp * basis[0, 2] + sp * basis[1, 2]
+    H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
+    if H <= 1e-12 or math.hypot(k1, k2) < 1e-12:
+        return 0
+    dummy = np.zeros(1)
+    u0 = _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
+    n, _st, _x, _y, _th, _t, _u = _integrate(
+        k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tmax, MAXSEG,
+        0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+    )  # fmt: skip
+    nv = 0
+    h = np.uint64(1469598103934665603)
+    for q in range(n):
+        h = (h ^ np.uint64(seg_u[q] + 1)) * np.uint64(1099511628211)
+        if seg_u[q] != j:
+            continue
+        if nv >= out_e.shape[0]:
+            break
+        ok, e, _tg = _visit(
+            k1, k2, tw, cb, rot, j, seg_x[q], seg_y[q], seg_th[q], seg_d[q], gx, gy, gth, rgx, rgy
+        )
+        out_e[nv] = e
+        out_t0[nv] = seg_t0[q]
+        out_def[nv] = ok
+        out_h[nv] = h
+        out_k[nv] = q + 1
+        nv += 1
+    return nv
+
+
+@njit(cache=True)
+def _visit_at(
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Residual of the visit that ends the first ``nseg`` segments at ``μ(ψ)``.
+
+    Returns ``(ok, e, tau_goal, hash, k1, k2, c, H)``; ``ok`` is False when the extremal
+    does not have ``nseg`` segments ending in ``j``.
+    """
+    cp = math.cos(psi)
+    sp = math.sin(psi)
+    k1 = cp * basis[0, 0] + sp * basis[1, 0]
+    k2 = cp * basis[0, 1] + sp * basis[1, 1]
+    c = cp * basis[0, 2] + sp * basis[1, 2]
+    H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
+    h = np.uint64(1469598103934665603)
+    if H <= 1e-12 or math.hypot(k1, k2) < 1e-12:
+        return False, 0.0, 0.0, h, k1, k2, c, H
+    dummy = np.zeros(1)
+    u0 = _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
+    n, _st, _x, _y, _th, _t, _u = _integrate(
+        k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tbig, nseg,
+        0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+    )  # fmt: skip
+    if n < nseg or seg_u[nseg - 1] != j:
+        return False, 0.0, 0.0, h, k1, k2, c, H
+    for q in range(n):
+        h = (h ^ np.uint64(seg_u[q] + 1)) * np.uint64(1099511628211)
+    q = nseg - 1
+    ok, e, tg = _visit(
+        k1, k2, tw, cb, rot, j, seg_x[q], seg_y[q], seg_th[q], seg_d[q], gx, gy, gth, rgx, rgy
+    )
+    return ok, e, tg, h, k1, k2, c, H
+
+
+@njit(cache=True)
+def _scan_arc(
+    basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth,
+    cw, cd, cn, cmu, cT, cfam, ncand, counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k,
+    SA, SB, SD,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Scan one arc: sample ψ, bracket sign changes of each visit's residual between
+    neighbours with the same word prefix, subdivide where the prefixes differ, bisect the
+    brackets, and store the roots that reach the goal as candidates.
+
+    Returns ``(ncand, Tub)`` with ``Tub`` lowered to the best candidate found.
+    """
+    POOL = P_psi.shape[0]
+    seg_u = np.empty(MAXSEG + 2, np.int64)
+    seg_x = np.empty(MAXSEG + 2)
+    seg_y = np.empty(MAXSEG + 2)
+    seg_th = np.empty(MAXSEG + 2)
+    seg_t0 = np.empty(MAXSEG + 2)
+    seg_d = np.empty(MAXSEG + 2)
+    cand = np.empty(tw.shape[0], np.int64)
+    word = np.empty(MAXSEG + 2, np.int64)
+    durs = np.empty(MAXSEG + 2)
+    span = hi - lo
+    ns = int(math.ceil(span / dpsi)) + 1  # noqa: RUF046 (numba)
+    if ns < 3:
+        ns = 3
+    if ns > POOL // 2:
+        ns = POOL // 2
+    Tint = Tub * (1.0 + 1e-6) + 1e-9
+    for s in range(ns):
+        psi = lo + span * s / (ns - 1)
+        P_psi[s] = psi
+        P_nv[s] = _sample(
+            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+            seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
+        )  # fmt: skip
+        counters[0] += 1
+    npool = ns
+    # stack of intervals (a, b, depth)
+    nst = 0
+    for s in range(ns - 2, -1, -1):
+        SA[nst] = s
+        SB[nst] = s + 1
+        SD[nst] = 0
+        nst += 1
+    while nst > 0:
+        nst -= 1
+        a = SA[nst]
+        b = SB[nst]
+        dep = SD[nst]
+        na = P_nv[a]
+        nb = P_nv[b]
+        nmin = na if na < nb else nb
+        split = False
+        for q in range(nmin):
+            if P_h[a, q] != P_h[b, q]:
+                if min(P_t0[a, q], P_t0[b, q]) <= Tub:
+                    split = True
+                break
+        if not split and na != nb:
+            # an extra visit on one side, before the bound: the structure changed
+            if na > nb:
+                if P_t0[a, nb] <= Tub:
+                    split = True
+            else:
+                if P_t0[b, na] <= Tub:
+                    split = True
+        if split and dep < maxdepth and npool < POOL - 1 and P_psi[b] - P_psi[a] > 1e-11:
+            mid = 0.5 * (P_psi[a] + P_psi[b])
+            s = npool
+            npool += 1
+            P_psi[s] = mid
+            P_nv[s] = _sample(
+                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
+            )  # fmt: skip
+            counters[0] += 1
+            if nst + 2 <= POOL:
+                SA[nst] = s
+                SB[nst] = b
+                SD[nst] = dep + 1
+                nst += 1
+                SA[nst] = a
+                SB[nst] = s
+                SD[nst] = dep + 1
+                nst += 1
+            continue
+        # brackets on the common, equal-prefix visits
+        for q in range(nmin):
+            if P_h[a, q] != P_h[b, q]:
+                break
+            if not (P_def[a, q] and P_def[b, q]):
+                continue
+            if min(P_t0[a, q], P_t0[b, q]) > Tub:
+                continue
+            ea = P_e[a, q]
+            eb = P_e[b, q]
+            if ea == 0.0 or eb == 0.0 or (ea < 0.0) != (eb < 0.0):
+                ncand, Tub = _refine(
+                    P_psi[a], P_psi[b], ea, eb, P_k[a, q], P_h[a, q], basis, i, j, tw, cb, rot,
+                    skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0,
+                    seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
+                )  # fmt: skip
+    return ncand, Tub
+
+
+@njit(cache=True)
+def _refine(
+    pa, pb, ea, eb, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
+    ncand, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Bisect a sign change of one visit's residual and store the root as a candidate."""
+    Tbig = 4.0 * Tub + 100.0
+    for _ in range(80):
+        if pb - pa <= 2e-16 * (1.0 + abs(pa)):
+            break
+        pm = 0.5 * (pa + pb)
+        ok, e, tg, h, k1, k2, c, H = _visit_at(
+            pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+            seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+        )  # fmt: skip
+        counters[1] += 1
+        if not ok or h != hsh:
+            return ncand, Tub
+        if e == 0.0:
+            pa = pm
+            pb = pm
+            ea = 0.0
+            break
+        if (e < 0.0) == (ea < 0.0):
+            pa = pm
+            ea = e
+        else:
+            pb = pm
+            eb = e
+    p = pa if abs(ea) <= abs(eb) else pb
+    ok, e, tg, h, k1, k2, c, H = _visit_at(
+        p, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+    )  # fmt: skip
+    if not ok or h != hsh:
+        return ncand, Tub
+    scale = 1.0 + abs(gx) + abs(gy)
+    if abs(e) > 1e-7 * scale:
+        return ncand, Tub  # a jump of the residual, not a root
+    q = nseg - 1
+    if tg > seg_d[q] + 1e-9 * (1.0 + seg_d[q]):
+        return ncand, Tub  # the goal heading is not reached on this visit
+    if tg > seg_d[q]:
+        tg = seg_d[q]
+    T = seg_t0[q] + tg
+    if T > Tub * (1.0 + 1e-9) + 1e-12:
+        return ncand, Tub
+    for r in range(nseg):
+        word[r] = seg_u[r]
+        durs[r] = seg_d[r]
+    durs[q] = tg
+    ncand, T2 = _add_candidate(cw, cd, cn, cmu, cT, cfam, ncand, word, durs, nseg, k1, k2, c, H, 0)
+    counters[2] += 1
+    if T2 < Tub:
+        Tub = T2 * (1.0 + 1e-9) + 1e-12
+    return ncand, Tub
+
+
+# ---------------------------------------------------------------------------------------
+# singular family
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _singular_points(basis, lo, hi, i, tw, sigma, out):  # pragma: no cover - compiled
+    """Angles ψ in ``[lo, hi]`` with ``σ |k(ψ)| = H(ψ) > 0`` (a singular translation of
+    speed σ along the control line, references §2.6). Returns their number."""
+    k1x = basis[0, 0]
+    k1y = basis[0, 1]
+    k2x = basis[1, 0]
+    k2y = basis[1, 1]
+    h1 = basis[0, 0] * tw[i, 0] + basis[0, 1] * tw[i, 1] + basis[0, 2] * tw[i, 2]
+    h2 = basis[1, 0] * tw[i, 0] + basis[1, 1] * tw[i, 1] + basis[1, 2] * tw[i, 2]
+    s2 = sigma * sigma
+    a = s2 * (k1x * k1x + k1y * k1y) - h1 * h1
+    b = s2 * (k1x * k2x + k1y * k2y) - h1 * h2
+    cc = s2 * (k2x * k2x + k2y * k2y) - h2 * h2
+    p = 0.5 * (a - cc)
+    R = math.hypot(p, b)
+    n = 0
+    if R < 1e-14:
+        return 0
+    z = -0.5 * (a + cc) / R
+    if z > 1.0 or z < -1.0:
+        return 0
+    base = math.atan2(b, p)
+    al = math.acos(z)
+    for sgn in (-1.0, 1.0):
+        two = base + sgn * al
+        for kk in range(-3, 4):
+            psi = 0.5 * two + math.pi * kk
+            if psi < lo - 1e-12 or psi > hi + 1e-12:
+                continue
+            H = math.cos(psi) * h1 + math.sin(psi) * h2
+            if H <= 1e-12:
+                continue
+            dup = False
+            for q in range(n):
+                if abs(out[q] - psi) < 1e-13:
+                    dup = True
+            if dup or n >= out.shape[0]:
+                continue
+            out[n] = psi
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _singular_family(
+    k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth, rgx, rgy, Tub, maxev,
+    cw, cd, cn, cmu, cT, cfam, ncand, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Extremals of a singular multiplier (``|k| σ = H``), branching at singular encounters.
+
+    At each encounter (the heading at which a translation of speed σ aligns with ``k``; the
+    robot is then on the singular line and the rotations there tie) the extremal may pass
+    through, leave at once into another tied rotation, or run the translation for a free
+    time ``τ`` and then leave into a tied rotation. At most one free arc per extremal:
+    further free arcs give a continuum of equal-time paths whose ends (one arc of length
+    0) are already enumerated. After the free arc the rest of the extremal is the
+    ``τ = 0`` extremal translated by ``τ v``, so each visit's residual is affine in ``τ``
+    and solved exactly. Depth-first over decision sequences, re-integrating each.
+    """
+    m = tw.shape[0]
+    kn = math.hypot(k1, k2)
+    kx = k1 / kn
+    ky = k2 / kn
+    # the singular translations and their alignment headings
+    sing_idx = np.empty(m, np.int64)
+    sing_th = np.empty(m)
+    nsing = 0
+    skip = np.zeros(m, np.bool_)
+    for t in range(m):
+        if not rot[t] and abs(kn * speed[t] - H) <= 1e-9 * (1.0 + H):
+            sing_idx[nsing] = t
+            sing_th[nsing] = math.atan2(ky, kx) - math.atan2(tw[t, 1], tw[t, 0])
+            nsing += 1
+            skip[t] = True
+    if nsing == 0:
+        return ncand, Tub
+    DMAX = maxev + 1
+    SMAX = 256
+    st_kind = np.zeros((SMAX, DMAX), np.int64)
+    st_rot = np.zeros((SMAX, DMAX), np.int64)
+    st_n = np.zeros(SMAX, np.int64)
+    nst = 1
+    seg_u = np.empty(MAXSEG + 4, np.int64)
+    seg_x = np.empty(MAXSEG + 4)
+    seg_y = np.empty(MAXSEG + 4)
+    seg_th = np.empty(MAXSEG + 4)
+    seg_t0 = np.empty(MAXSEG + 4)
+    seg_d = np.empty(MAXSEG + 4)
+    cand = np.empty(m, np.int64)
+    tied = np.empty(m, np.int64)
+    word = np.empty(MAXSEG + 4, np.int64)
+    durs = np.empty(MAXSEG + 4)
+    Tint = Tub * (1.0 + 1e-6) + 1e-9
+    runs = 0
+    while nst > 0:
+        nst -= 1
+        nd = st_n[nst]
+        kinds = st_kind[nst].copy()
+        rots = st_rot[nst].copy()
+        runs += 1
+        if runs > 2000:
+            break
+        counters[3] += 1
+        # ---- run the decision sequence
+        x = 0.0
+        y = 0.0
+        th = 0.0
+        t = 0.0
+        n = 0
+        free = -1
+        fvx = 0.0
+        fvy = 0.0
+        ev = 0
+        eval_from = 0
+        # start: when the arc's start control is a singular translation, the start is
+        # aligned with k (by construction) and is an encounter at time 0
+        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, i, cand)
+        at_event = False
+        ev_t = -1
+        if skip[i]:
+            at_event = True
+            ev_t = i
+            u = -1
+        while True:
+            if not at_event:
+                if u < 0:
+                    break
+                n2, status, x, y, th, t, u = _integrate(
+                    k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tint, MAXSEG,
+                    nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, n, cand,
+                )  # fmt: skip
+                n = n2
+                if status != 1 or t > Tint or n >= MAXSEG:
+                    break
+                # which singular translation aligned
+                ev_t = sing_idx[0]
+                for q in range(nsing):
+                    if abs(_wrap(sing_th[q] - th)) < 1e-8:
+                        ev_t = sing_idx[q]
+            at_event = False
+            if ev >= maxev:
+                break
+            # tied rotations here
+            cth = math.cos(th)
+            sth = math.sin(th)
+            nt = 0
+            for r in range(m):
+                if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_H * 10:
+                    tied[nt] = r
+                    nt += 1
+            if ev >= nd:
+                # pending: push children
+                if nst + 2 * nt + 2 < SMAX and nd < DMAX:
+                    if u >= 0 and rot[u]:
+                        st_kind[nst, :] = kinds
+                        st_rot[nst, :] = rots
+                        st_kind[nst, nd] = 0
+                        st_rot[nst, nd] = u
+                        st_n[nst] = nd + 1
+                        nst += 1
+                    for q in range(nt):
+                        r = tied[q]
+                        ok, _worst = _valid_among(
+                            k1, k2, c, tw, cb, rot, r, tied, nt, x, y, cth, sth
+                        )
+                        if not ok:
+                            continue
+                        if r != u:
+                            st_kind[nst, :] = kinds
+                            st_rot[nst, :] = rots
+                            st_kind[nst, nd] = 1
+                            st_rot[nst, nd] = r
+                            st_n[nst] = nd + 1
+                            nst += 1
+                        if free < 0:
+                            st_kind[nst, :] = kinds
+                            st_rot[nst, :] = rots
+                            st_kind[nst, nd] = 2
+                            st_rot[nst, nd] = r
+                            st_n[nst] = nd + 1
+                            nst += 1
+                # the goal on this singular line (path ends on the free arc)
+                if free < 0 and j == ev_t:
+                    vx = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
+                    vy = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
+                    sp = math.hypot(vx, vy)
+                    dx = gx - x
+                    dy = gy - y
+                    off = (dx * vy - dy * vx) / sp
+                    along = (dx * vx + dy * vy) / (sp * sp)
+                    if (
+                        abs(_wrap(th - gth)) < 1e-9
+                        and abs(off) < 1e-9 * (1.0 + abs(gx) + abs(gy))
+                        and along >= -1e-12
+                        and t + along <= Tub * (1.0 + 1e-9) + 1e-12
+                    ):
+                        for r2 in range(n):
+                            word[r2] = seg_u[r2]
+                            durs[r2] = seg_d[r2]
+                        word[n] = ev_t
+                        durs[n] = max(along, 0.0)
+                        ncand, T2 = _add_candidate(
+                            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, n + 1, k1, k2, c, H, 1
+                        )
+                        if T2 < Tub:
+                            Tub = T2 * (1.0 + 1e-9) + 1e-12
+                break
+            kind = kinds[ev]
+            r = rots[ev]
+            ev += 1
+            if kind == 0:
+                if ev == nd:
+                    eval_from = n
+                continue  # pass: keep the current rotation (next event one turn later)
+            if kind == 2:
+                cth = math.cos(th)
+                sth = math.sin(th)
+                free = n
+                fvx = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
+                fvy = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
+                seg_u[n] = ev_t
+                seg_x[n] = x
+                seg_y[n] = y
+                seg_th[n] = th
+                seg_t0[n] = t
+                seg_d[n] = 0.0
+                n += 1
+            if ev == nd:
+                eval_from = n
+            u = r
+        if n >= MAXSEG:
+            n = MAXSEG
+        # ---- candidates: visits of j after the free arc, residual affine in τ
+        if free >= 0:
+            q0 = free + 1 if free + 1 > eval_from else eval_from
+            for q in range(q0, n):
+                if seg_u[q] != j:
+                    continue
+                if seg_t0[q] > Tub:
+                    break
+                ok, e0, tg = _visit(
+                    k1, k2, tw, cb, rot, j, seg_x[q], seg_y[q], seg_th[q], seg_d[q],
+                    gx, gy, gth, rgx, rgy,
+                )  # fmt: skip
+                if not ok:
+                    continue
+                if rot[j]:
+                    slope = kx * fvx + ky * fvy
+                    tau = -e0 / slope
+                    tg2 = tg
+                else:
+                    cj = math.cos(seg_th[q])
+                    sj = math.sin(seg_th[q])
+                    vx = cj * tw[j, 0] - sj * tw[j, 1]
+                    vy = sj * tw[j, 0] + cj * tw[j, 1]
+                    spj = math.hypot(vx, vy)
+                    ux = vx / spj
+                    uy = vy / spj
+                    cr = fvx * uy - fvy * ux
+                    if abs(cr) < 1e-12:
+                        continue
+                    tau = e0 / cr
+                    # foot point moves along the visit by -τ (v_f · u)
+                    tg2 = tg - tau * (fvx * ux + fvy * uy) / spj
+                if tau < -1e-11 * (1.0 + Tub):
+                    continue
+                if tau < 0.0:
+                    tau = 0.0
+                if tg2 < -1e-9 or tg2 > seg_d[q] + 1e-9 * (1.0 + seg_d[q]):
+                    continue
+                tg2 = min(max(tg2, 0.0), seg_d[q])
+                T = seg_t0[q] + tau + tg2
+                if T > Tub * (1.0 + 1e-9) + 1e-12:
+                    continue
+                for r2 in range(q + 1):
+                    word[r2] = seg_u[r2]
+                    durs[r2] = seg_d[r2]
+                durs[free] = tau
+                durs[q] = tg2
+                ncand, T2 = _add_candidate(
+                    cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
+                )
+                counters[2] += 1
+                if T2 < Tub:
+                    Tub = T2 * (1.0 + 1e-9) + 1e-12
+    return ncand, Tub
+
+
+# ---------------------------------------------------------------------------------------
+# whirls (k = 0)
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _whirls(
+    tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand
+):  # pragma: no cover
+    """Paths of the ``k = 0`` multiplier: only the rotations of the extreme rate (all tied,
+    ``H_u = ω_u c``), any sequence of them; the total time is fixed by the total angle.
+
+    Closed forms for one, two and three segments (the middle centre lies on two circles).
+    Tries ``n = 0, 1, ..., maxrev`` extra revolutions and stops at the first that works.
+    """
+    m = tw.shape[0]
+    word = np.empty(4, np.int64)
+    durs = np.empty(4)
+    cg = math.cos(gth)
+    sg = math.sin(gth)
+    for sgn in (1.0, -1.0):
+        wext = 0.0
+        for u in range(m):
+            if rot[u] and sgn * tw[u, 2] > wext:
+                wext = sgn * tw[u, 2]
+        if wext <= 0.0:
+            continue
+        W = np.empty(m, np.int64)
+        nw = 0
+        for u in range(m):
+            if rot[u] and abs(sgn * tw[u, 2] - wext) <= 1e-12 * wext:
+                W[nw] = u
+                nw += 1
+        base = _mod2pi(sgn * gth)
+        if base > TWO_PI - 1e-13:
+            base = 0.0
+        found = False
+        for nrev in range(maxrev + 1):
+            Phi = base + TWO_PI * nrev
+            T = Phi / wext
+            if T > Tub * (1.0 + 1e-9) + 1e-12:
+                break
+            for qa in range(nw):
+                a = W[qa]
+                # goal centres
+                agx = gx + cg * cb[a, 0] - sg * cb[a, 1]
+                agy = gy + sg * cb[a, 0] + cg * cb[a, 1]
+                # one segment
+                if math.hypot(agx - cb[a, 0], agy - cb[a, 1]) <= 1e-10 * (1.0 + abs(gx) + abs(gy)):
+                    if T > 0.0:
+                        word[0] = a
+                        durs[0] = T
+                        ncand, _T2 = _add_candidate(
+                            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 1, 0.0, 0.0,
+                            sgn * 1.0, wext, 2,
+                        )  # fmt: skip
+                        found = True
+                for qb in range(nw):
+                    b = W[qb]
+                    if b == a:
+                        continue
+                    dbx = cb[b, 0] - cb[a, 0]
+                    dby = cb[b, 1] - cb[a, 1]
+                    D = math.hypot(dbx, dby)
+                    bgx = gx + cg * cb[b, 0] - sg * cb[b, 1]
+                    bgy = gy + sg * cb[b, 0] + cg * cb[b, 1]
+                    # two segments a, b: b's centre after phi1 about a's start centre = goal's b centre
+                    ex = bgx - cb[a, 0]
+                    ey = bgy - cb[a, 1]
+                    if abs(math.hypot(ex, ey) - D) <= 1e-10 * (1.0 + D):
+                        ph1 = _mod2pi(sgn * (math.atan2(ey, ex) - math.atan2(dby, dbx)))
+                        ph2 = Phi - ph1
+                        if ph2 >= -1e-12:
+                            word[0] = a
+                            word[1] = b
+                            durs[0] = ph1 / wext
+                            durs[1] = max(ph2, 0.0) / wext
+                            ncand, _T2 = _add_candidate(
+                                cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 2, 0.0, 0.0,
+                                sgn * 1.0, wext, 2,
+                            )  # fmt: skip
+                            found = True
+                    # three segments a, b, cc
+                    for qc in range(nw):
+                        cc = W[qc]
+                        if cc == b:
+                            continue
+                        E = math.hypot(cb[cc, 0] - cb[b, 0], cb[cc, 1] - cb[b, 1])
+                        cgx = gx + cg * cb[cc, 0] - sg * cb[cc, 1]
+                        cgy = gy + sg * cb[cc, 0] + cg * cb[cc, 1]
+                        # circles (cb[a], D) and (cg, E)
+                        ox = cgx - cb[a, 0]
+                        oy = cgy - cb[a, 1]
+                        dd = math.hypot(ox, oy)
+                        if dd < 1e-14 or dd > D + E or dd < abs(D - E):
+                            continue
+                        el = (D * D - E * E + dd * dd) / (2.0 * dd)
+                        h2 = D * D - el * el
+                        hh = math.sqrt(h2) if h2 > 0.0 else 0.0
+                        for sside in (-1.0, 1.0):
+                            px = cb[a, 0] + (el * ox - sside * hh * oy) / dd
+                            py = cb[a, 1] + (el * oy + sside * hh * ox) / dd
+                            ph1 = _mod2pi(
+                                sgn
+                                * (math.atan2(py - cb[a, 1], px - cb[a, 0]) - math.atan2(dby, dbx))
+                            )
+                            # c's centre after phi1 about a's centre
+                            c1 = math.cos(sgn * ph1)
+                            s1 = math.sin(sgn * ph1)
+                            rx0 = cb[cc, 0] - cb[a, 0]
+                            ry0 = cb[cc, 1] - cb[a, 1]
+                            rcx = cb[a, 0] + c1 * rx0 - s1 * ry0
+                            rcy = cb[a, 1] + s1 * rx0 + c1 * ry0
+                            ph2 = _mod2pi(
+                                sgn
+                                * (math.atan2(cgy - py, cgx - px) - math.atan2(rcy - py, rcx - px))
+                            )
+                            ph3 = Phi - ph1 - ph2
+                            if ph3 < -1e-12:
+                                continue
+                            word[0] = a
+                            word[1] = b
+                            word[2] = cc
+                            durs[0] = ph1 / wext
+                            durs[1] = ph2 / wext
+                            durs[2] = max(ph3, 0.0) / wext
+                            ncand, _T2 = _add_candidate(
+                                cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 3, 0.0, 0.0,
+                                sgn * 1.0, wext, 2,
+                            )  # fmt: skip
+                            found = True
+            if found:
+                if T < Tub:
+                    Tub = T * (1.0 + 1e-9) + 1e-12
+                break
+    return ncand, Tub
+
+
+# ---------------------------------------------------------------------------------------
+# Newton polish on the Lagrange system of a word, and the exact maximum condition
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def _forward(tw, word, dur, n, X, Y, TH):  # pragma: no cover - compiled
+    x = 0.0
+    y = 0.0
+    th = 0.0
+    for q in range(n):
+        X[q] = x
+        Y[q] = y
+        TH[q] = th
+        u = word[q]
+        x, y, th = _flow(x, y, th, tw[u, 0], tw[u, 1], tw[u, 2], dur[q])
+    X[n] = x
+    Y[n] = y
+    TH[n] = th
+
+
+@njit(cache=True)
+def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - compiled
+    """Newton on the square system ``end(t) = g`` (3) and ``A(t) μ = 1`` (n) in ``(t, μ)``.
+
+    References §3.2 (Algorithm A) and §2.3: row ``i`` of ``A`` is the spatial twist of
+    segment ``i`` at its start pose. Jacobian: ``∂p_end/∂t_l = ξ_l + ω_l ẑ × p_end``,
+    ``∂θ_end/∂t_l = ω_l``, ``∂(ξ_i·μ)/∂t_l = -k × (ω_l ξ_i - ω_i ξ_l)`` for ``l < i``.
+    Solved by least squares (so rank-deficient words still move), with step halving.
+    With fewer than three segments only the endpoint equations are solved.
+    Returns the final residual norm (inf on failure); ``dur`` and ``mu`` are updated.
+    """
+    X = np.empty(n + 1)
+    Y = np.empty(n + 1)
+    TH = np.empty(n + 1)
+    full = n >= 3
+    neq = 3 + (n if full else 0)
+    nun = n + (3 if full else 0)
+    F = np.empty(neq)
+    J = np.zeros((neq, nun))
+    xi = np.empty((n, 3))
+    best = INF
+    t_try = np.empty(n)
+    mu_try = np.empty(3)
+    for _it in range(maxit):
+        _forward(tw, word, dur, n, X, Y, TH)
+        for q in range(n):
+            u = word[q]
+            c = math.cos(TH[q])
+            s = math.sin(TH[q])
+            w = tw[u, 2]
+            xi[q, 0] = c * tw[u, 0] - s * tw[u, 1] + w * Y[q]
+            xi[q, 1] = s * tw[u, 0] + c * tw[u, 1] - w * X[q]
+            xi[q, 2] = w
+        px = X[n]
+        py = Y[n]
+        F[0] = px - gx
+        F[1] = py - gy
+        F[2] = _wrap(TH[n] - gth)
+        k1 = mu[0]
+        k2 = mu[1]
+        if full:
+            for q in range(n):
+                F[3 + q] = xi[q, 0] * mu[0] + xi[q, 1] * mu[1] + xi[q, 2] * mu[2] - 1.0
+        nrm = 0.0
+        for q in range(neq):
+            if abs(F[q]) > nrm:
+                nrm = abs(F[q])
+        if nrm < best:
+            best = nrm
+        if nrm <= 1e-15 * (1.0 + abs(gx) + abs(gy)):
+            return nrm
+        for r in range(neq):
+            for q in range(nun):
+                J[r, q] = 0.0
+        for ll in range(n):
+            w = xi[ll, 2]
+            J[0, ll] = xi[ll, 0] - w * py
+            J[1, ll] = xi[ll, 1] + w * px
+            J[2, ll] = w
+            if full:
+                for q in range(ll + 1, n):
+                    wq = xi[q, 2]
+                    dx = w * xi[q, 0] - wq * xi[ll, 0]
+                    dy = w * xi[q, 1] - wq * xi[ll, 1]
+                    J[3 + q, ll] = -(k1 * dy - k2 * dx)
+        if full:
+            for q in range(n):
+                J[3 + q, n] = xi[q, 0]
+                J[3 + q, n + 1] = xi[q, 1]
+                J[3 + q, n + 2] = xi[q, 2]
+        step = np.linalg.lstsq(J, -F)[0]
+        lam = 1.0
+        improved = False
+        for _ls in range(12):
+            for q in range(n):
+                t_try[q] = dur[q] + lam * step[q]
+                if t_try[q] < 0.0:
+                    t_try[q] = 0.0
+            if full:
+                for q in range(3):
+                    mu_try[q] = mu[q] + lam * step[n + q]
+            else:
+                for q in range(3):
+                    mu_try[q] = mu[q]
+            _forward(tw, word, t_try, n, X, Y, TH)
+            nr = max(abs(X[n] - gx), abs(Y[n] - gy), abs(_wrap(TH[n] - gth)))
+            if full:
+                for q in range(n):
+                    u = word[q]
+                    c = math.cos(TH[q])
+                    s = math.sin(TH[q])
+                    w = tw[u, 2]
+                    a0 = c * tw[u, 0] - s * tw[u, 1] + w * Y[q]
+                    a1 = s * tw[u, 0] + c * tw[u, 1] - w * X[q]
+                    v = abs(a0 * mu_try[0] + a1 * mu_try[1] + w * mu_try[2] - 1.0)
+                    if v > nr:
+                        nr = v
+            if nr < nrm or nr <= 1e-15:
+                improved = True
+                break
+            lam *= 0.5
+        if not improved:
+            return best
+        for q in range(n):
+            dur[q] = t_try[q]
+        for q in range(3):
+            mu[q] = mu_try[q]
+    _forward(tw, word, dur, n, X, Y, TH)
+    nrm = max(abs(X[n] - gx), abs(Y[n] - gy), abs(_wrap(TH[n] - gth)))
+    return nrm
+
+
+@njit(cache=True)
+def _margin(tw, cb, rot, word, dur, n, mu):  # pragma: no cover - compiled
+    """``max over controls and instants of H_u - 1`` along a path and the largest Lagrange
+    residual ``|H_{u_i} - 1|`` (references §2.3, closed form of §2.5)."""
+    m = tw.shape[0]
+    k1 = mu[0]
+    k2 = mu[1]
+    c = mu[2]
+    x = 0.0
+    y = 0.0
+    th = 0.0
+    worst = -INF
+    lag = 0.0
+    for q in range(n):
+        u = word[q]
+        cth = math.cos(th)
+        sth = math.sin(th)
+        hu = _hval(k1, k2, c, tw, u, x, y, cth, sth)
+        if dur[q] > 0.0 and abs(hu - 1.0) > lag:
+            lag = abs(hu - 1.0)
+        for j in range(m):
+            A, B, C = _coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth)
+            if rot[u]:
+                span = abs(tw[u, 2]) * dur[q]
+                s = 1.0 if tw[u, 2] > 0 else -1.0
+                # C + A cos φ + sB sin φ over φ in [0, span]
+                v0 = C + A
+                v1 = C + A * math.cos(span) + s * B * math.sin(span)
+                v = v0 if v0 > v1 else v1
+                sstar = _mod2pi(math.atan2(s * B, A))
+                if sstar <= span or span >= TWO_PI:
+                    vin = C + math.hypot(A, B)
+                    if vin > v:
+                        v = vin
+            else:
+                v0 = C
+                v1 = C + B * dur[q]
+                v = v0 if v0 > v1 else v1
+            if v - 1.0 > worst:
+                worst = v - 1.0
+        x, y, th = _flow(x, y, th, tw[u, 0], tw[u, 1], tw[u, 2], dur[q])
+    return worst, lag
+
+
+# ---------------------------------------------------------------------------------------
+# the whole search for one query
+# ---------------------------------------------------------------------------------------
+@njit(cache=True)
+def search(
+    tw, cb, rot, speed, classes, gx, gy, gth, Tub, dpsi, maxdepth, maxev, maxrev, do_regular,
+    cw, cd, cn, cmu, cT, cfam, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """All candidate extremals from the identity to ``g = (gx, gy, gth)`` up to time ``Tub``.
+
+    Order: whirls (closed form), singular multipliers on every arc (exact), then the
+    regular scan of every arc with the bound lowered to the best candidate so far.
+
+    Parameters
+    ----------
+    classes : ndarray, shape (nc,)
+        Distinct speeds of the translations (the critical ``H/|k|``).
+    counters : ndarray of int64, shape (8,)
+        Receives: extremals sampled, bisection steps, candidates, singular runs, arcs.
+
+    Returns
+    -------
+    (ncand, Tub)
+    """
+    m = tw.shape[0]
+    xg = np.empty((m, 3))
+    _goal_twists(tw, gx, gy, gth, xg)
+    cgt = math.cos(gth)
+    sgt = math.sin(gth)
+    rg = np.zeros((m, 2))
+    for j in range(m):
+        rg[j, 0] = gx + cgt * cb[j, 0] - sgt * cb[j, 1]
+        rg[j, 1] = gy + sgt * cb[j, 0] + cgt * cb[j, 1]
+    skip0 = np.zeros(m, np.bool_)
+    ncand = 0
+    ncand, Tub = _whirls(tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand)
+    basis = np.empty((2, 3))
+    arcs_b = np.empty((m * m, 2, 3))
+    arcs_lo = np.empty(m * m)
+    arcs_hi = np.empty(m * m)
+    arcs_i = np.empty(m * m, np.int64)
+    arcs_j = np.empty(m * m, np.int64)
+    na = 0
+    for i in range(m):
+        for j in range(m):
+            ok, lo, hi = _arc(tw, xg, i, j, basis)
+            if not ok:
+                continue
+            arcs_b[na] = basis
+            arcs_lo[na] = lo
+            arcs_hi[na] = hi
+            arcs_i[na] = i
+            arcs_j[na] = j
+            na += 1
+    counters[4] = na
+    # singular multipliers
+    pts = np.empty(16)
+    for q in range(na):
+        i = arcs_i[q]
+        j = arcs_j[q]
+        for cl in range(classes.shape[0]):
+            sigma = classes[cl]
+            npt = _singular_points(arcs_b[q], arcs_lo[q], arcs_hi[q], i, tw, sigma, pts)
+            for r in range(npt):
+                psi = pts[r]
+                cp = math.cos(psi)
+                sp = math.sin(psi)
+                k1 = cp * arcs_b[q, 0, 0] + sp * arcs_b[q, 1, 0]
+                k2 = cp * arcs_b[q, 0, 1] + sp * arcs_b[q, 1, 1]
+                c = cp * arcs_b[q, 0, 2] + sp * arcs_b[q, 1, 2]
+                H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
+                ncand, Tub = _singular_family(
+                    k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth,
+                    rg[j, 0], rg[j, 1], Tub, maxev, cw, cd, cn, cmu, cT, cfam, ncand, counters,
+                )  # fmt: skip
+    if do_regular:
+        POOL = 2048
+        P_psi = np.empty(POOL)
+        P_nv = np.zeros(POOL, np.int64)
+        P_e = np.empty((POOL, NJ))
+        P_t0 = np.empty((POOL, NJ))
+        P_def = np.empty((POOL, NJ), np.bool_)
+        P_h = np.empty((POOL, NJ), np.uint64)
+        P_k = np.empty((POOL, NJ), np.int64)
+        SA = np.empty(POOL, np.int64)
+        SB = np.empty(POOL, np.int64)
+        SD = np.empty(POOL, np.int64)
+        for q in range(na):
+            i = arcs_i[q]
+            j = arcs_j[q]
+            ncand, Tub = _scan_arc(
+                arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, cb, rot, skip0, gx, gy, gth,
+                rg[j, 0], rg[j, 1], Tub, dpsi, maxdepth, cw, cd, cn, cmu, cT, cfam, ncand,
+                counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k, SA, SB, SD,
+            )  # fmt: skip
+    return ncand, Tub
+
+
+@njit(cache=True)
+def finish(
+    tw, cb, rot, gx, gy, gth, cw, cd, cn, cmu, cT, ncand, rel, out_ok, out_res, out_marg
+):  # pragma: no cover
+    """Polish (Newton) and check (maximum condition) every candidate within ``rel`` of the
+    best length; results in place, lengths updated in ``cT``."""
+    Tmin = INF
+    for q in range(ncand):
+        if cT[q] < Tmin:
+            Tmin = cT[q]
+    for q in range(ncand):
+        out_ok[q] = False
+        if cT[q] > Tmin * (1.0 + rel) + rel:
+            continue
+        n = cn[q]
+        word = cw[q, :n].copy()
+        dur = cd[q, :n].copy()
+        mu = cmu[q].copy()
+        res = _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+        # drop segments that Newton drove to zero and polish again
+        m2 = 0
+        for r in range(n):
+            if dur[r] > 1e-13:
+                if m2 > 0 and word[m2 - 1] == word[r]:
+                    dur[m2 - 1] += dur[r]
+                else:
+                    word[m2] = word[r]
+                    dur[m2] = dur[r]
+                    m2 += 1
+        if m2 != n:
+            n = m2
+            res = _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+        marg, lag = _margin(tw, cb, rot, word, dur, n, mu)
+        T = 0.0
+        for r in range(n):
+            T += dur[r]
+            cw[q, r] = word[r]
+            cd[q, r] = dur[r]
+        cn[q] = n
+        cmu[q] = mu
+        cT[q] = T
+        out_res[q] = res
+        out_marg[q] = max(marg, lag)
+        out_ok[q] = res <= 1e-11 * (1.0 + abs(gx) + abs(gy))

@@ -1,0 +1,1 @@
+"""Independent test oracles (not part of the library)."""
