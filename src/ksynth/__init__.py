@@ -8,7 +8,7 @@ Conventions (references §0.1): a planar pose is ``(x, y, θ)`` with θ in radia
 put the goal at the origin with heading 0.
 """
 
-from . import dubins, errors, pmp, systems
+from . import dubins, errors, pmp, reeds_shepp, systems
 from .controls import Control, System
 from .geometry import se2, se3
 from .path import Path, PathBatch
@@ -27,6 +27,7 @@ __all__ = [
     "dubins",
     "errors",
     "pmp",
+    "reeds_shepp",
     "se2",
     "se3",
     "seed_procedure",
