@@ -505,3 +505,33 @@ def test_huge_headings_are_reduced():
     assert np.allclose(dubins.distance(s2, g2), dubins.distance(s, g), rtol=1e-6, atol=1e-6)
     assert dubins.distance(s2[0], g2[0]) == dubins.distance(s2[:1], g2[:1])[0]
     assert np.isfinite(dubins.distance((0, 0, 1e300), (1, 2, -1e300)))
+
+
+def test_in_house_elementary_functions_are_accurate():
+    # the kernels' branch-free sin/cos/atan2 (references: Taylor series, a Chebyshev fit)
+    k = dubins._k()
+    rng = np.random.default_rng(20)
+    xs = np.concatenate(
+        [
+            rng.uniform(-7, 7, 3000),
+            rng.uniform(-1e6, 1e6, 1000),
+            np.arange(-8, 9) * np.pi / 4,
+            [0.0, -0.0, 1e-300, 0.7853981633974483, 1e6, -1e6],
+        ]
+    )
+    for x in xs:
+        s, c = k._sincos(x)
+        assert abs(s - math.sin(x)) <= 4.5e-16 and abs(c - math.cos(x)) <= 4.5e-16, x
+    pts = np.concatenate(
+        [
+            rng.normal(size=(3000, 2)),
+            rng.normal(size=(500, 2)) * 10.0 ** rng.uniform(-200, 200, (500, 1)),
+            [[0, 1], [1, 0], [0, -1], [-1, 0], [1, 1], [-1, -1], [1, -1], [-1, 1], [1e-300, -1]],
+            [[3, 1e-17], [-3, 1e-17], [-3, -1e-17], [0.41421356237309503, 1.0]],
+        ]
+    )
+    for y, x in pts:
+        assert abs(k._atan2(y, x) - math.atan2(y, x)) <= 4.5e-16, (y, x)
+    assert k._atan2(0.0, 0.0) == 0.0
+    for c in np.concatenate([rng.uniform(0, 1, 1000), [0.0, 1.0, 1 - 1e-16, 0.5]]):
+        assert abs(k._acos01(c) - math.acos(c)) <= 1e-15 * (1 + 1 / math.sqrt(max(1 - c, 1e-32))), c

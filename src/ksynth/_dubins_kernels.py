@@ -290,7 +290,7 @@ def _load(start, goal, rho, b0, m, buf):  # pragma: no cover - compiled
 DISTANCE, ALL_WORDS, SHORTEST = 0, 1, 2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def batch_kernel(
     mode, start, goal, rho, length, lens, segs6, word, segs, ties
 ):  # pragma: no cover - compiled
@@ -305,7 +305,9 @@ def batch_kernel(
       the first tied word in WORDS order) and ``ties[n, 6]``.
 
     Unused outputs may be size-0 arrays. The mode test is loop-invariant, so LLVM unswitches
-    it and vectorizes each version of the inner loop.
+    it and vectorizes each version of the inner loop. The GIL is released, so threads can
+    split a batch. (A ``prange`` version over blocks hits a numba parfors assertion with
+    the inlined helpers; on the shared 2-core machine it would gain at most ~1.45x.)
     """
     n = rho.shape[0]
     buf = np.empty((7, _BLOCK))
