@@ -4,6 +4,7 @@ Goal at the origin with heading 0; the start heading θ is fixed and the start p
 varies (references §0.1, §5.1).
 """
 
+from .atlas import Atlas, atlas
 from .classify import Classification, Side, classify
 from .curves import SwitchingCurve, trace_cut
 from .map import CONVENTION, SynthesisMap, synthesis
@@ -12,12 +13,14 @@ from .seed import SeedProcedure, seed_procedure
 
 __all__ = [
     "CONVENTION",
+    "Atlas",
     "Classification",
     "Region",
     "SeedProcedure",
     "Side",
     "SwitchingCurve",
     "SynthesisMap",
+    "atlas",
     "classify",
     "seed_procedure",
     "synthesis",
