@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -67,15 +68,19 @@ def _ompl_loop(start: np.ndarray, goal: np.ndarray) -> tuple[float, float, np.nd
     return time.perf_counter() - t, time.process_time() - c, np.array(out)
 
 
-def _cold_import(reps: int = 5) -> list[float]:
+def _cold_import(reps: int = 5) -> tuple[list[float], list[float]]:
+    """Wall and CPU (user + sys) seconds of a fresh interpreter's import and first call."""
     code = "import ksynth, ksynth.dubins; ksynth.dubins.distance((0, 0, 0), (1, 2, 3))"
     subprocess.run([sys.executable, "-c", code], check=True)  # warm numba's cache
-    times = []
+    walls, cpus = [], []
     for _ in range(reps):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
         subprocess.run([sys.executable, "-c", code], check=True)
-        times.append(time.perf_counter() - t)
-    return times
+        walls.append(time.perf_counter() - t)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+    return walls, cpus
 
 
 def main() -> None:
@@ -143,10 +148,11 @@ def main() -> None:
     )
     print(f"  distance, one query            {lat_d * 1e6:8.2f} µs")
 
-    cold = _cold_import()
+    cold, cold_cpu = _cold_import()
     print(
         f"  cold import + first distance   {statistics.median(cold):8.2f} s median of {len(cold)}"
-        f" (min {min(cold):.2f} s; numba cache warm; goal <= 1.5 s)"
+        f" (min {min(cold):.2f} s; CPU {statistics.median(cold_cpu):.2f} s; numba cache warm;"
+        " goal <= 1.5 s)"
     )
 
 
