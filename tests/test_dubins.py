@@ -455,6 +455,8 @@ def test_bad_input_raises(f):
         f((0, 0, 0), np.zeros((2, 4)))
     with pytest.raises(ShapeError, match="start"):
         f("abc", (1, 2, 3))
+    with pytest.raises(ShapeError, match="goal"):
+        f((0, 0, 0), "123")
     with pytest.raises(ShapeError, match="broadcast"):
         f(np.zeros((4, 3)), np.zeros((5, 3)))
     with pytest.raises(ShapeError):

@@ -120,7 +120,7 @@ def _prepare(
     """Validate, broadcast, and flatten to contiguous ``(n, 3), (n, 3), (n,)``.
 
     Returns the leading shape, the broadcast (read-only views of the) inputs, and the
-    flat contiguous copies handed to a kernel.
+    flat C-contiguous arrays handed to a kernel (copies only where needed).
     """
     st = _validate.finite(start, "start", (3,))
     gl = _validate.finite(goal, "goal", (3,))
@@ -159,7 +159,7 @@ def _scalar_query(
     if isinstance(radius, np.ndarray) and radius.ndim != 0:
         return None
     for a in (start, goal):
-        if isinstance(a, np.ndarray) and a.shape != (3,):
+        if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
             return None
     try:
         x0, y0, t0 = start
