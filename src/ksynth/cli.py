@@ -58,26 +58,10 @@ def _cmd_systems(args: argparse.Namespace) -> int:
 
 
 def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: str) -> Any:
-    """The shortest path through the closed forms (and, when present, the generic search)."""
-    from .synthesis.oracle import closed_form_kind
+    """The shortest path: a closed form when the system has one, the PMP search otherwise."""
+    from .solve import shortest_path
 
-    kind = closed_form_kind(system)
-    try:
-        from .solve import shortest_path as generic  # the generic PMP search (issue 5)
-    except ImportError:  # pragma: no cover - only before the search lands
-        generic = None
-    if generic is not None:
-        return generic(system, start, goal, method=method)
-    if kind is None or method == "pmp":
-        from .errors import ControlSetError
-
-        raise ControlSetError(
-            f"system {system.name!r} has no closed form and the generic search is not installed"
-        )
-    from . import dubins, reeds_shepp
-
-    mod = dubins if kind[0] == "dubins" else reeds_shepp
-    return mod.shortest_path(start, goal, kind[1])
+    return shortest_path(system, start, goal, method=method)
 
 
 def _cmd_path(args: argparse.Namespace) -> int:

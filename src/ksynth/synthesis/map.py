@@ -178,8 +178,9 @@ def synthesis(
     Parameters
     ----------
     system : System
-        A planar system. Systems that are, up to scale, the Dubins or Reeds–Shepp car use
-        the exact closed forms.
+        A planar system that is, up to frame, radius and speed, the Dubins or Reeds–Shepp
+        car (detected from the twists by :func:`ksynth.solve.closed_form_of`): the map is
+        computed from the exact closed forms.
     theta : float
         Start heading (radians).
     extent : (xmin, xmax, ymin, ymax)
@@ -226,7 +227,7 @@ def synthesis(
     flat_idx, flat_dur = oracle.slots(
         word.reshape(-1).astype(np.intp), rep_segs.reshape(-1, rep_segs.shape[-1])
     )
-    mu, _ = multipliers(oracle.system, starts.reshape(-1, 3), flat_idx, flat_dur)
+    mu, _ = multipliers(system, starts.reshape(-1, 3), flat_idx, flat_dur)
     mu = mu.reshape((*best.shape, 3))
     report(0.5, "multipliers")
 

@@ -18,7 +18,6 @@ from types import ModuleType
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import systems as _systems
 from ..controls import System
 from ..errors import ControlSetError
 from ..path import Path
@@ -94,80 +93,82 @@ def multipliers(
     return mu, res
 
 
-def closed_form_kind(system: System) -> tuple[str, float] | None:
-    """``("dubins" | "reeds_shepp", radius)`` when ``system`` has exactly those controls.
-
-    Detected from the twists (names are ignored): the set must equal the controls of
-    :func:`ksynth.systems.dubins` or :func:`ksynth.systems.reeds_shepp` for the radius
-    ``1/|ω|`` of its turns.
-    """
-    rates = {abs(c.twist[2]) for c in system if system.dim == 2 and c.is_rotation}
-    if system.dim != 2 or len(rates) != 1:
-        return None
-    radius = 1.0 / rates.pop()
-    mine = {c.twist for c in system}
-    for kind, factory in (("dubins", _systems.dubins), ("reeds_shepp", _systems.reeds_shepp)):
-        ref = {c.twist for c in factory(radius)}
-        if len(ref) == len(mine) and all(
-            any(np.allclose(a, b, rtol=1e-12, atol=1e-15) for b in ref) for a in mine
-        ):
-            return kind, radius
-    return None
-
-
 @dataclass(frozen=True)
 class ClosedForm:
     """All-word lengths of a Dubins or Reeds–Shepp system on a θ-slice (goal at the origin).
 
+    The system may be any control set that :func:`ksynth.solve.closed_form_of` recognises
+    (any names, radius, speed and reference point); lengths are times and segments signed
+    durations in the user's system, whose control names the paths carry.
+
     Attributes
     ----------
     system : System
-        The reference system (``systems.dubins(radius)`` or ``systems.reeds_shepp(radius)``).
+        The user's system.
     words : tuple of str
-        Word names, in the module's order.
+        Word names (in the reference car's letters), in the closed-form module's order.
     letters : tuple of str
         Letters of each word (``"LSR"``); gears come from the signs of the segments.
     """
 
     module: ModuleType
     radius: float
+    speed: float
+    frame: Array
     system: System
+    index: dict[str, int]
     words: tuple[str, ...]
     letters: tuple[str, ...]
     gear: bool
 
     @classmethod
     def for_system(cls, system: System) -> ClosedForm:
-        kind = closed_form_kind(system)
-        if kind is None:
+        from ..solve import closed_form_of
+
+        cf = closed_form_of(system) if isinstance(system, System) else None
+        if cf is None:
             raise ControlSetError(
-                f"system {system.name!r} is not, up to scale, the Dubins or Reeds–Shepp car"
+                f"system {getattr(system, 'name', system)!r} is not, up to frame, radius and "
+                "speed, the Dubins or Reeds–Shepp car"
             )
-        name, radius = kind
-        if name == "dubins":
+        if cf.kind == "dubins":
             from .. import dubins as mod
+        else:
+            from .. import reeds_shepp as mod  # type: ignore[no-redef]
+        letters = mod.WORDS if cf.kind == "dubins" else mod.LETTERS
+        return cls(mod, cf.radius, cf.speed, np.asarray(cf.frame, dtype=float), system,
+                   dict(cf.index), mod.WORDS, letters, cf.kind == "reeds_shepp")  # fmt: skip
 
-            return cls(mod, radius, _systems.dubins(radius), mod.WORDS, mod.WORDS, False)
-        from .. import reeds_shepp as mod2
+    def _reference(self, starts: Array) -> Array:
+        """Starts seen by the reference point: ``f⁻¹ ∘ q ∘ f`` (goal ``f⁻¹ ∘ 0 ∘ f = 0``)."""
+        if not np.any(self.frame):
+            return starts
+        from ..geometry import se2
 
-        return cls(mod2, radius, _systems.reeds_shepp(radius), mod2.WORDS, mod2.LETTERS, True)
+        return se2.compose(se2.inverse(self.frame), se2.compose(starts, self.frame))
 
     def lengths(self, starts: Array) -> Array:
-        """Lengths ``(..., W)`` of every word from ``starts (..., 3)`` to the origin."""
-        return np.asarray(self.module.all_words(starts, np.zeros(3), self.radius))
+        """Times ``(..., W)`` of every word from ``starts (..., 3)`` to the origin."""
+        lens = self.module.all_words(self._reference(starts), np.zeros(3), self.radius)
+        return np.asarray(lens) / self.speed
 
     def lengths_segments(self, starts: Array) -> tuple[Array, Array]:
-        """Lengths ``(..., W)`` and signed segments ``(..., W, K)`` of every word."""
-        lens, segs = self.module._all_words_segments(starts, np.zeros(3), self.radius)
-        return np.asarray(lens), np.asarray(segs)
+        """Times ``(..., W)`` and signed segment durations ``(..., W, K)`` of every word."""
+        lens, segs = self.module._all_words_segments(
+            self._reference(starts), np.zeros(3), self.radius
+        )
+        return np.asarray(lens) / self.speed, np.asarray(segs) / self.speed
+
+    def _user(self, letter: str, forward: bool) -> int:
+        return self.index[letter + ("+" if forward else "-") if self.gear else letter]
 
     def controls(self, word: int, segments: Array) -> list[tuple[str, float]]:
-        """``(control name, duration)`` of word ``word`` with signed ``segments (K,)``, zeros dropped."""
+        """``(user control name, duration)`` of word ``word`` with signed ``segments (K,)``."""
         out = []
         for letter, s in zip(self.letters[word], segments, strict=False):
             if s == 0.0:
                 continue
-            out.append((letter + ("+" if s > 0 else "-") if self.gear else letter, abs(float(s))))
+            out.append((self.system.names[self._user(letter, s > 0)], abs(float(s))))
         return out
 
     def same_path(
@@ -199,11 +200,8 @@ class ClosedForm:
         table = np.full((len(self.words), k, 2), -1, dtype=np.intp)  # [word, slot, sign]
         for w, letters in enumerate(self.letters):
             for j, letter in enumerate(letters):
-                if self.gear:
-                    table[w, j, 0] = self.system.index(letter + "-")
-                    table[w, j, 1] = self.system.index(letter + "+")
-                else:
-                    table[w, j, :] = self.system.index(letter)
+                table[w, j, 0] = self._user(letter, False)
+                table[w, j, 1] = self._user(letter, True)
         pos = (segments > 0).astype(np.intp)
         idx = table[word[..., None], np.arange(k), pos]
         idx = np.where(segments == 0, -1, idx)
