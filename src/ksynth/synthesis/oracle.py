@@ -131,11 +131,13 @@ class ClosedForm:
                 f"system {getattr(system, 'name', system)!r} is not, up to frame, radius and "
                 "speed, the Dubins or Reeds–Shepp car"
             )
+        from .. import dubins, reeds_shepp
+
         if cf.kind == "dubins":
-            from .. import dubins as mod
+            mod: ModuleType = dubins
+            letters: tuple[str, ...] = dubins.WORDS
         else:
-            from .. import reeds_shepp as mod  # type: ignore[no-redef]
-        letters = mod.WORDS if cf.kind == "dubins" else mod.LETTERS
+            mod, letters = reeds_shepp, reeds_shepp.LETTERS
         return cls(mod, cf.radius, cf.speed, np.asarray(cf.frame, dtype=float), system,
                    dict(cf.index), mod.WORDS, letters, cf.kind == "reeds_shepp")  # fmt: skip
 
