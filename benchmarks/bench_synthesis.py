@@ -31,7 +31,7 @@ def main() -> None:
     car = systems.dubins(1.0)
     thetas = np.linspace(-np.pi, np.pi, 64, endpoint=False)
     atlas(car, thetas[:2], resolution=11)  # compile / load kernels
-    t, a = best_of(lambda: atlas(car, thetas, resolution=101))
+    t, _ = best_of(lambda: atlas(car, thetas, resolution=101))
     lo, hi = HFM_SECONDS[0] / t, HFM_SECONDS[1] / t
     print(f"Dubins 101x101x64 exact labels + lengths: {t * 1e3:.1f} ms "
           f"(goal <= 100 ms); HFM Dubins2 {HFM_SECONDS[0]}-{HFM_SECONDS[1]} s -> {lo:.0f}-{hi:.0f}x faster")  # fmt: skip
