@@ -55,8 +55,14 @@ _CCSCC = 44  # 8.11 L+ R- S- L- R+ (C|C_{π/2}SC_{π/2}|C)
 
 @njit(cache=True, inline="always")
 def _wrap(a: float) -> float:
-    """Angle in (-π, π] (branch-free; values inside are returned unchanged, except within
-    a few ulps of π, which become π)."""
+    """Angle in (-π, π] for ``-3π < a <= 3π`` (the sums of a few angles met here); values
+    already in (-π, π] are returned unchanged. Branch-free (two selects)."""
+    return a - (TWO_PI if a > PI else 0.0) + (TWO_PI if a <= -PI else 0.0)
+
+
+@njit(cache=True, inline="always")
+def _wrap_any(a: float) -> float:
+    """Angle in (-π, π] for any finite ``a`` (input headings)."""
     r = a - TWO_PI * math.floor((a + PI) * (1.0 / TWO_PI))
     return PI if r <= -PI else r
 
@@ -429,7 +435,7 @@ def _normalise(sx, sy, st, gx, gy, gt, r):
     x = (c * dx + s * dy) / r
     y = (c * dy - s * dx) / r
     eps = 1e-15 * (abs(sx) + abs(sy) + abs(gx) + abs(gy)) / r
-    return x, y, _wrap(gt - st), eps
+    return x, y, _wrap_any(gt - st), eps
 
 
 @njit(cache=True, inline="always")
@@ -445,65 +451,105 @@ def _pick(lens, best, ties_row):
     return rep
 
 
+# Queries per parallel work item; a batch of at most one block runs serially (a parallel
+# launch costs about 10 µs).
 _BLOCK = 512
 
 
-@njit(cache=True, parallel=True)
-def distance_kernel(start, goal, radius, out):
-    """``out[i]`` = shortest length from ``start[i]`` to ``goal[i]`` (flat arrays)."""
-    n = out.shape[0]
-    nb = (n + _BLOCK - 1) // _BLOCK
-    for b in prange(nb):
-        lens = np.empty(NWORDS)
-        segs = np.empty((NWORDS, NSEG))
-        for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-            r = radius[i]
-            x, y, p, e = _normalise(
-                start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-            )
-            out[i] = r * _solve(x, y, p, e, lens, segs, True)
+@njit(cache=True)
+def _distance_rows(start, goal, radius, out, lo, hi):
+    lens = np.empty(NWORDS)
+    segs = np.empty((NWORDS, NSEG))
+    for i in range(lo, hi):
+        r = radius[i]
+        x, y, p, e = _normalise(
+            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
+        )
+        out[i] = r * _solve(x, y, p, e, lens, segs, True)
 
 
-@njit(cache=True, parallel=True)
-def shortest_kernel(start, goal, radius, length, word, segments, ties):
-    """Optimal length, representative word, its signed segments and the tie mask."""
-    n = length.shape[0]
-    nb = (n + _BLOCK - 1) // _BLOCK
-    for b in prange(nb):
-        lens = np.empty(NWORDS)
-        segs = np.empty((NWORDS, NSEG))
-        for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-            r = radius[i]
-            x, y, p, e = _normalise(
-                start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-            )
-            best = _solve(x, y, p, e, lens, segs, True)
-            rep = _pick(lens, best, ties[i])
-            length[i] = r * best
-            word[i] = rep
+@njit(cache=True)
+def _shortest_rows(start, goal, radius, length, word, segments, ties, lo, hi):
+    lens = np.empty(NWORDS)
+    segs = np.empty((NWORDS, NSEG))
+    for i in range(lo, hi):
+        r = radius[i]
+        x, y, p, e = _normalise(
+            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
+        )
+        best = _solve(x, y, p, e, lens, segs, True)
+        rep = _pick(lens, best, ties[i])
+        length[i] = r * best
+        word[i] = rep
+        for j in range(NSEG):
+            segments[i, j] = r * segs[rep, j]
+
+
+@njit(cache=True)
+def _all_rows(start, goal, radius, lengths, segments, lo, hi):
+    lens = np.empty(NWORDS)
+    segs = np.zeros((NWORDS, NSEG))
+    for i in range(lo, hi):
+        r = radius[i]
+        x, y, p, e = _normalise(
+            start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
+        )
+        segs[:, :] = 0.0
+        _solve(x, y, p, e, lens, segs, False)
+        for k in range(NWORDS):
+            lengths[i, k] = r * lens[k]
             for j in range(NSEG):
-                segments[i, j] = r * segs[rep, j]
+                segments[i, k, j] = r * segs[k, j]
 
 
 @njit(cache=True, parallel=True)
-def all_kernel(start, goal, radius, lengths, segments):
-    """Every word's length ``(n, 48)`` (inf where infeasible) and signed segments ``(n, 48, 5)``."""
+def _distance_par(start, goal, radius, out):
+    n = out.shape[0]
+    for b in prange((n + _BLOCK - 1) // _BLOCK):
+        _distance_rows(start, goal, radius, out, b * _BLOCK, min(n, (b + 1) * _BLOCK))
+
+
+@njit(cache=True, parallel=True)
+def _shortest_par(start, goal, radius, length, word, segments, ties):
+    n = length.shape[0]
+    for b in prange((n + _BLOCK - 1) // _BLOCK):
+        _shortest_rows(
+            start, goal, radius, length, word, segments, ties, b * _BLOCK, min(n, (b + 1) * _BLOCK)
+        )
+
+
+@njit(cache=True, parallel=True)
+def _all_par(start, goal, radius, lengths, segments):
     n = lengths.shape[0]
-    nb = (n + _BLOCK - 1) // _BLOCK
-    for b in prange(nb):
-        lens = np.empty(NWORDS)
-        segs = np.zeros((NWORDS, NSEG))
-        for i in range(b * _BLOCK, min(n, (b + 1) * _BLOCK)):
-            r = radius[i]
-            x, y, p, e = _normalise(
-                start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
-            )
-            segs[:, :] = 0.0
-            _solve(x, y, p, e, lens, segs, False)
-            for k in range(NWORDS):
-                lengths[i, k] = r * lens[k]
-                for j in range(NSEG):
-                    segments[i, k, j] = r * segs[k, j]
+    for b in prange((n + _BLOCK - 1) // _BLOCK):
+        _all_rows(start, goal, radius, lengths, segments, b * _BLOCK, min(n, (b + 1) * _BLOCK))
+
+
+def distance_kernel(start, goal, radius, out):
+    """``out[i]`` = shortest length from ``start[i]`` to ``goal[i]``; flat contiguous
+    ``(n, 3), (n, 3), (n,)`` inputs."""
+    if out.shape[0] <= _BLOCK:
+        _distance_rows(start, goal, radius, out, 0, out.shape[0])
+    else:
+        _distance_par(start, goal, radius, out)
+
+
+def shortest_kernel(start, goal, radius, length, word, segments, ties):
+    """Optimal length, representative word (first tied slot), its signed segments (length
+    units) and the tie mask."""
+    if length.shape[0] <= _BLOCK:
+        _shortest_rows(start, goal, radius, length, word, segments, ties, 0, length.shape[0])
+    else:
+        _shortest_par(start, goal, radius, length, word, segments, ties)
+
+
+def all_kernel(start, goal, radius, lengths, segments):
+    """Every word's length ``(n, 48)`` (inf where infeasible) and signed segments
+    ``(n, 48, 5)`` (0 where infeasible)."""
+    if lengths.shape[0] <= _BLOCK:
+        _all_rows(start, goal, radius, lengths, segments, 0, lengths.shape[0])
+    else:
+        _all_par(start, goal, radius, lengths, segments)
 
 
 @njit(cache=True)
