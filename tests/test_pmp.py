@@ -202,17 +202,24 @@ def test_batch_certification_matches_scalar():
         assert bc.margin[i] == pytest.approx(cert.margin, abs=1e-12)
         np.testing.assert_allclose(bc.k[i], cert.k, atol=1e-11)
         assert bc.c[i] == pytest.approx(cert.c, abs=1e-10)
-    # non-optimal paths: the batch agrees with the scalar verdicts
-    idx = rng.integers(0, 3, size=(400, 4))
-    dur = rng.uniform(0.05, 2.0, size=(400, 4))
-    bad = PathBatch(car, random_poses(rng, 400), idx, dur)
-    bcb = pmp.certify_batch(bad)
-    for i in range(0, 400, 7):
-        cert = bad.path(i).certificate()
-        assert cert.ok == bcb.ok[i]
-        if cert.unique:
-            assert bcb.margin[i] == pytest.approx(cert.margin, abs=1e-9)
-            assert bcb.residual[i] == pytest.approx(cert.residual, abs=1e-9)
+    # random paths (no repeated consecutive controls, so rows are generically independent)
+    for system, k in ((car, 4), (rs_car, 5), (dd, 4)):
+        m = len(system)
+        idx = np.zeros((300, k), dtype=np.intp)
+        idx[:, 0] = rng.integers(0, m, 300)
+        for j in range(1, k):
+            idx[:, j] = (idx[:, j - 1] + rng.integers(1, m, 300)) % m
+        dur = rng.uniform(0.05, 2.0, size=(300, k))
+        dur[rng.random((300, k)) < 0.1] = 0.0  # some zero-duration slots
+        bad = PathBatch(system, random_poses(rng, 300), idx, dur)
+        bcb = pmp.certify_batch(bad)
+        assert 0 < bcb.ok.sum() < 300
+        for i in range(300):
+            cert = bad.path(i).certificate()
+            assert cert.ok == bcb.ok[i]
+            if not bcb.fallback[i] or cert.unique:
+                assert bcb.margin[i] == pytest.approx(cert.margin, abs=1e-9, rel=1e-9)
+                assert bcb.residual[i] == pytest.approx(cert.residual, abs=1e-9, rel=1e-9)
 
 
 # ---------------------------------------------------------------------------------------
@@ -841,3 +848,20 @@ def test_pmp_imports_only_numpy_and_lower_modules():
         ".", "._validate", ".controls", ".errors", ".path", ".geometry",
     }  # fmt: skip
     assert found <= allowed, found - allowed
+
+
+def test_compiled_kernels_match_numpy_reference():
+    """The numba kernels compute exactly the documented numpy formulas."""
+    rng = np.random.default_rng(91)
+    for U in (car, rs_car, dd, systems.omnidirectional()):
+        for _ in range(20):
+            segs = [(U.names[rng.integers(len(U))], rng.uniform(0, 2.0)) for _ in range(5)]
+            segs[rng.integers(5)] = (segs[0][0], 0.0)
+            p = Path(U, rng.uniform(-3, 3, 3), segs)
+            fast, ref = pmp._model_2d(p, U, 0.0), pmp._model_2d_ref(p, U, 0.0)
+            for name in ("rows", "a", "b", "e", "span", "rate", "t0", "goal"):
+                np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-13)
+            assert fast.seg == ref.seg and np.array_equal(fast.own, ref.own)
+            mu = rng.normal(size=3)
+            for x, y in zip(pmp._hext(fast, mu), pmp._hext_ref(ref, mu), strict=True):
+                np.testing.assert_allclose(x, y, atol=1e-12)

@@ -449,7 +449,50 @@ def _index_in(U: System, c: Control) -> int:
     return j if d[j] <= 1e-12 * max(1.0, float(np.abs(tw).max())) else -1
 
 
+_kernels: Any = None
+
+
+def _kern() -> Any:
+    """The numba kernels (:mod:`ksynth._pmp_kernels`), imported on first use."""
+    global _kernels
+    if _kernels is None:
+        from . import _pmp_kernels
+
+        _kernels = _pmp_kernels
+    return _kernels
+
+
 def _model_2d(path: Path, U: System, min_dur: float) -> _Model:
+    """The planar model, built by the compiled kernel (see :func:`_model_2d_ref`)."""
+    K, m = len(path.controls), len(U)
+    tw = np.array([c.twist for c in path.controls]).reshape(K, 3)
+    rows = np.empty((K, 3))
+    a = np.empty((K, m, 3))
+    b = np.empty((K, m, 3))
+    e = np.empty((K, m, 3))
+    rot = np.empty(K, dtype=np.bool_)
+    span = np.empty(K)
+    rate = np.empty(K)
+    t0 = np.empty(K)
+    seg = np.empty(K, dtype=np.intp)
+    own = np.empty(K, dtype=np.intp)
+    goal = np.empty(3)
+    st = np.array(path.start)  # writeable copies: one compiled signature
+    n = _kern().model2d(
+        st, tw, np.array(path.durations), U.twists, min_dur, rows, a, b, e, rot, span, rate, t0, seg,
+        own, goal,
+    )  # fmt: skip
+    own = own[:n]
+    for i in np.flatnonzero(own < 0):
+        own[i] = _index_in(U, path.controls[int(seg[i])])
+    return _Model(
+        2, rows[:n], a[:n], b[:n], e[:n], rot[:n], span[:n], rate[:n], t0[:n],
+        tuple(int(v) for v in seg[:n]), own, st[:2].copy(), U, path, goal,
+    )  # fmt: skip
+
+
+def _model_2d_ref(path: Path, U: System, min_dur: float) -> _Model:
+    """Numpy reference of :func:`_model_2d` (same formulas; kept for tests)."""
     st = path.start
     sx, sy = float(st[0]), float(st[1])
     x, y, th = 0.0, 0.0, float(st[2])
@@ -663,18 +706,26 @@ def _extreme(
 def _hvals(model: _Model, mu: Array) -> tuple[Array, Array]:
     """Largest Hamiltonian of every control over every active segment, ``(n, m)``, and
     where it is reached (angle or time within the segment)."""
-    C = model.a @ mu
-    A = model.b @ mu
-    B = model.e @ mu
-    return _extreme(C, A, B, model.rot, model.span)
+    vmax, amax, _ = _hext(model, mu)
+    return vmax, amax
 
 
-def _hmins(model: _Model, mu: Array) -> Array:
-    C = model.a @ mu
-    A = model.b @ mu
-    B = model.e @ mu
-    v, _ = _extreme(-C, -A, -B, model.rot, model.span)
-    return -v
+def _hext(model: _Model, mu: Array) -> tuple[Array, Array, Array]:
+    """Max, its argument, and min of every control's Hamiltonian over every segment."""
+    n, m = model.a.shape[:2]
+    vmax = np.empty((n, m))
+    amax = np.empty((n, m))
+    vmin = np.empty((n, m))
+    _kern().extreme(model.a, model.b, model.e, model.rot, model.span, mu, vmax, amax, vmin)
+    return vmax, amax, vmin
+
+
+def _hext_ref(model: _Model, mu: Array) -> tuple[Array, Array, Array]:
+    """Numpy reference of :func:`_hext` (kept for tests)."""
+    C, A, B = model.a @ mu, model.b @ mu, model.e @ mu
+    vmax, amax = _extreme(C, A, B, model.rot, model.span)
+    vmin, _ = _extreme(-C, -A, -B, model.rot, model.span)
+    return vmax, amax, -vmin
 
 
 def _xi_at(model: _Model, i: int, j: int, par: float) -> Array:
@@ -1047,12 +1098,12 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
 
         z, _ = _minimize(fun_n, d, radius, target)
         normal_mu = mu0 + z @ N
-    n_val, n_arg = _hvals(model, normal_mu)
+    n_val, n_arg, n_lo = _hext(model, normal_mu)
     n_res = A @ normal_mu - 1.0
     n_margin = float(n_val.max()) - 1.0
     n_pass = float(np.abs(n_res).max()) <= tol and n_margin <= tol
 
-    chosen_mu, H, res, val, arg = normal_mu, 1.0, n_res, n_val, n_arg
+    chosen_mu, H, res, val, arg, lo = normal_mu, 1.0, n_res, n_val, n_arg, n_lo
     abnormal_note = ""
     if not n_pass and d:
         # --- abnormal: μ in null(A), |μ| = 1, max H <= 0 ---------------------------------
@@ -1083,11 +1134,11 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
                 break
         assert best is not None
         a_mu = best[1]
-        a_val, a_arg = _hvals(model, a_mu)
+        a_val, a_arg, a_lo = _hext(model, a_mu)
         a_res = A @ a_mu
         a_margin = float(a_val.max())
         if float(np.abs(a_res).max()) <= tol and a_margin <= tol:
-            chosen_mu, H, res, val, arg = a_mu, 0.0, a_res, a_val, a_arg
+            chosen_mu, H, res, val, arg, lo = a_mu, 0.0, a_res, a_val, a_arg, a_lo
         else:
             abnormal_note = (
                 f"; no abnormal multiplier either (best max H = {_fmt(a_margin)} > 0 with |μ| = 1)"
@@ -1101,7 +1152,6 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
     margin_at = (model.seg[mi], model.U.controls[mj].name, m_time)
 
     # --- singular arcs, foreign controls -------------------------------------------------
-    lo = _hmins(model, chosen_mu)
     tied = (val - H <= tol) & (H - lo <= tol)
     kvec = chosen_mu[:dim]
     arcs: list[SingularArc] = []
@@ -1293,9 +1343,9 @@ class BatchCertificate:
         1 (normal) or 0 (abnormal).
     unique : ndarray of bool, shape (...)
     fallback : ndarray of bool, shape (...)
-        Paths that the vectorized solver did not handle (fewer than 3 independent
-        segments, or failing the fast normal check) and that were certified one by one
-        with :func:`certify` instead.
+        Paths that the vectorized solver did not handle (active twists not spanning R³:
+        fewer than 3 independent segments, so the multiplier is a family or abnormal) and
+        that were certified one by one with :func:`certify` instead.
     tol : float
     """
 
@@ -1360,9 +1410,10 @@ def certify_batch(
     normal equations ``AᵀA μ = Aᵀ1`` solved by Cramer's rule with one step of iterative
     refinement (the residual ``A μ - 1`` itself is then computed exactly from the rows),
     and the closed-form margin of references §2.5 over every (path, slot, control).
-    Paths whose active twists do not span R³ (``|det AᵀA|`` tiny), or that fail this
-    fast normal check, are certified one by one with :func:`certify` (which also tries
-    families and abnormal multipliers) and marked in ``fallback``. Singular arcs are not
+    Paths whose active twists do not span R³ (``det AᵀA <= 1e-12 (tr AᵀA)³``) are
+    certified one by one with :func:`certify` (which searches families and abnormal
+    multipliers) and marked in ``fallback``; for the others the multiplier is unique and
+    the verdict is that of :func:`certify`. Singular arcs are not
     reported here; use :func:`certify` on a single path for them.
     """
     if not isinstance(batch, PathBatch):
@@ -1468,7 +1519,9 @@ def certify_batch(
     c_w = mu[:, 2] - (kx * st[:, 1] - ky * st[:, 0])
     H = np.ones(N)
     unique = good.copy()
-    fallback = ~ok
+    # Paths whose twists span R³ have a unique multiplier: the scalar certificate would
+    # reach the same verdict, so only the rank-deficient ones go through it.
+    fallback = ~good
     margin = np.where(good, margin, np.nan)
     k_out = np.stack([kx, ky], axis=-1)
     for i in np.flatnonzero(fallback):

@@ -1,0 +1,155 @@
+"""Compiled kernels of :mod:`ksynth.pmp` (numba), loaded on first use.
+
+Same formulas as the numpy reference code in :mod:`ksynth.pmp` (references §2.2, §2.5);
+they exist only to cut the per-path latency of :func:`ksynth.pmp.certify`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, fastmath=False)
+def model2d(
+    start, tw, dur, utw, min_dur, rows, a, b, e, rot, span, rate, t0, seg, own, goal
+):  # pragma: no cover - compiled
+    """Segment-start poses (frame translated to the start) and the coefficients of the
+    spatial twist of every control along every active segment; returns the count.
+
+    Rotation segment (world centre r, rate ω, σ = sign ω), control j with rate ω' and
+    spatial twist ξ0 at the segment start: ``ξ(s) = a + b cos s + e sin s`` with
+    ``a = (ω' J(r), ω')``, ``w = ξ0_lin - ω' J(r)``, ``b = (w, 0)``, ``e = σ (ẑ × w, 0)``;
+    translation segment (world velocity V): ``ξ(τ) = ξ0 + τ (ω' J(V), 0)``, with
+    ``J(p) = (p_y, -p_x)``.
+    """
+    x = 0.0
+    y = 0.0
+    th = start[2]
+    t_now = 0.0
+    n = 0
+    m = utw.shape[0]
+    for i in range(tw.shape[0]):
+        vx, vy, w = tw[i, 0], tw[i, 1], tw[i, 2]
+        t = dur[i]
+        c, s = math.cos(th), math.sin(th)
+        vwx = c * vx - s * vy
+        vwy = s * vx + c * vy
+        if w != 0.0:
+            rx = x + c * (-vy / w) - s * (vx / w)
+            ry = y + s * (-vy / w) + c * (vx / w)
+        else:
+            rx = 0.0
+            ry = 0.0
+        if t > min_dur:
+            rows[n, 0] = vwx + w * y
+            rows[n, 1] = vwy - w * x
+            rows[n, 2] = w
+            rot[n] = w != 0.0
+            span[n] = abs(w) * t if w != 0.0 else t
+            rate[n] = abs(w) if w != 0.0 else 1.0
+            t0[n] = t_now
+            seg[n] = i
+            own[n] = -1
+            for j in range(m):
+                ux, uy, uw = utw[j, 0], utw[j, 1], utw[j, 2]
+                if ux == vx and uy == vy and uw == w and own[n] < 0:
+                    own[n] = j
+                lx = c * ux - s * uy + uw * y
+                ly = s * ux + c * uy - uw * x
+                if w != 0.0:
+                    arx = uw * ry
+                    ary = -uw * rx
+                    wx = lx - arx
+                    wy = ly - ary
+                    sg = 1.0 if w > 0 else -1.0
+                    a[n, j, 0] = arx
+                    a[n, j, 1] = ary
+                    b[n, j, 0] = wx
+                    b[n, j, 1] = wy
+                    e[n, j, 0] = -sg * wy
+                    e[n, j, 1] = sg * wx
+                else:
+                    a[n, j, 0] = lx
+                    a[n, j, 1] = ly
+                    b[n, j, 0] = 0.0
+                    b[n, j, 1] = 0.0
+                    e[n, j, 0] = uw * vwy
+                    e[n, j, 1] = -uw * vwx
+                a[n, j, 2] = uw
+                b[n, j, 2] = 0.0
+                e[n, j, 2] = 0.0
+            n += 1
+        if w != 0.0:
+            phi = w * t
+            cp, sp = math.cos(phi), math.sin(phi)
+            dx, dy = x - rx, y - ry
+            x = rx + cp * dx - sp * dy
+            y = ry + sp * dx + cp * dy
+            th += phi
+        else:
+            x += t * vwx
+            y += t * vwy
+        t_now += t
+    goal[0] = x + start[0]
+    goal[1] = y + start[1]
+    thw = th - _TWO_PI * round(th / _TWO_PI)
+    goal[2] = thw + _TWO_PI if thw <= -math.pi else thw
+    return n
+
+
+@njit(cache=True, fastmath=False)
+def extreme(a, b, e, rot, span, mu, vmax, amax, vmin):  # pragma: no cover - compiled
+    """Closed-form max (with its argument) and min of ``μ·ξ`` over each segment, for every
+    control: ``C + A cos s + B sin s`` on ``[0, S]`` (rotations) or ``C + B τ`` (translations)."""
+    n, m, d = a.shape
+    for i in range(n):
+        S = span[i]
+        cS, sS = math.cos(S), math.sin(S)
+        for j in range(m):
+            C = 0.0
+            A = 0.0
+            B = 0.0
+            for k in range(d):
+                C += a[i, j, k] * mu[k]
+                A += b[i, j, k] * mu[k]
+                B += e[i, j, k] * mu[k]
+            if rot[i]:
+                v0 = C + A
+                v1 = C + A * cS + B * sS
+                hi, lo = (v1, v0) if v1 > v0 else (v0, v1)
+                arg = S if v1 > v0 else 0.0
+                amp = math.hypot(A, B)
+                s_hi = math.atan2(B, A) % _TWO_PI
+                if (s_hi <= S or S >= _TWO_PI) and C + amp > hi:
+                    hi = C + amp
+                    arg = s_hi
+                s_lo = math.atan2(-B, -A) % _TWO_PI
+                if (s_lo <= S or S >= _TWO_PI) and C - amp < lo:
+                    lo = C - amp
+            else:
+                v0 = C
+                v1 = C + B * S
+                hi, lo = (v1, v0) if v1 > v0 else (v0, v1)
+                arg = S if v1 > v0 else 0.0
+            vmax[i, j] = hi
+            amax[i, j] = arg
+            vmin[i, j] = lo
+
+
+def warm() -> None:
+    """Compile (or load from the cache) the kernels."""
+    k = 1
+    rows = np.zeros((k, 3))
+    a = np.zeros((k, 1, 3))
+    model2d(
+        np.zeros(3), np.ones((k, 3)), np.ones(k), np.ones((1, 3)), 0.0, rows, a, a.copy(),
+        a.copy(), np.zeros(k, np.bool_), np.zeros(k), np.zeros(k), np.zeros(k),
+        np.zeros(k, np.intp), np.zeros(k, np.intp), np.zeros(3),
+    )  # fmt: skip
+    out = np.zeros((k, 1))
+    extreme(a, a, a, np.zeros(k, np.bool_), np.zeros(k), np.zeros(3), out, out.copy(), out.copy())
