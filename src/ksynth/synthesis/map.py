@@ -201,8 +201,10 @@ def synthesis(
     --------
     >>> from ksynth import synthesis, systems
     >>> m = synthesis(systems.dubins(), 0.0, extent=(-4, 4, -4, 4), resolution=41)
-    >>> sorted(r.name for r in m.regions)[:3]
-    ['LRL=RLR', 'LSL=LSR=RSL=RSR', 'LSL=RSR']
+    >>> sorted(r.name for r in m.regions if r.area > 0.5)   # 2-D regions (others lie on curves)
+    ['LRL=RLR', 'LSL=RSR', 'LSR', 'RSL']
+    >>> sorted({c.kind for c in m.curves})
+    ['cut', 'degenerate', 'jump']
     """
     th = float(_validate.finite(theta, "theta"))
     x, y = _grid(extent, resolution)
