@@ -451,11 +451,8 @@ def test_value_gradient_matches_finite_differences(which):
     checked = skipped = 0
     for _ in range(150):
         start, goal = random_poses(rng, 1)[0], random_poses(rng, 1)[0]
-        words, sp = _stencil_words(mod.shortest, start, goal, h)
-        single = sp.ties.sum(axis=-1).max() == 1
-        # zero-length segments anywhere in the stencil: a degenerate word
-        degenerate = np.any(np.abs(sp.segments[np.abs(sp.segments) > 0]) < 1e-4)
-        if len(words) != 1 or not single or degenerate:
+        words, _ = _stencil_words(mod.shortest, start, goal, h)
+        if len(words) != 1:  # a switching or jump curve inside the stencil
             skipped += 1
             continue
         p = mod.shortest_path(start, goal, 1.0)
@@ -463,7 +460,7 @@ def test_value_gradient_matches_finite_differences(which):
         fd = _fd_gradient(lambda a, b: mod.distance(a, b, 1.0), start, goal, h)
         np.testing.assert_allclose(grad, fd, atol=1e-6)
         checked += 1
-    assert checked >= 120 and skipped <= 30
+    assert checked >= 140 and skipped <= 10
 
 
 def test_lagrange_c_against_arm_jacobian():

@@ -750,27 +750,31 @@ def _objective(model: _Model, mu: Array, H: float) -> tuple[float, Array]:
 
 
 def _minimize(
-    fun: Any, d: int, radius: float, target: float, center: Array | None = None
+    fun: Any, d: int, radius: float, target: float, give_up: float = math.inf
 ) -> tuple[Array, float]:
     """Minimise a convex function of ``z ∈ R^d`` (value and subgradient from ``fun``).
 
     Bisection when ``d = 1``, the central-cut ellipsoid method otherwise, started from
-    the ball of the given radius; stops once the value is ``<= target``. Returns the best
-    point seen and its value.
+    the ball of the given radius about 0. Stops once the value is ``<= target``, or once
+    the method's lower bound on the minimum over the ball (``f(z) - sqrt(gᵀ P g)`` for the
+    current ellipsoid ``P``, which contains the ball's minimiser) exceeds ``give_up``.
+    Returns the best point seen and its value.
     """
-    z = np.zeros(d) if center is None else center.copy()
-    best_v, g = fun(z)
-    best_z = z.copy()
+    z = np.zeros(d)
+    v, g = fun(z)
+    best_v, best_z = v, z.copy()
     if best_v <= target or not np.any(g):
         return best_z, best_v
     if d == 1:
-        lo, hi = z[0] - radius, z[0] + radius
+        lo, hi = -radius, radius
         for _ in range(200):
             mid = 0.5 * (lo + hi)
             v, g = fun(np.array([mid]))
             if v < best_v:
                 best_v, best_z = v, np.array([mid])
             if v <= target or g[0] == 0.0 or hi - lo <= 1e-15 * max(radius, abs(mid)):
+                break
+            if v - abs(float(g[0])) * 0.5 * (hi - lo) > give_up:
                 break
             if g[0] > 0:
                 hi = mid
@@ -785,6 +789,8 @@ def _minimize(
         Pg = P @ g
         gpg = float(g @ Pg)
         if not gpg > 0 or math.sqrt(float(np.trace(P))) <= 1e-15 * radius:
+            break
+        if v - math.sqrt(gpg) > give_up:
             break
         gt = Pg / math.sqrt(gpg)
         z = z - gt / (d + 1.0)
@@ -1096,7 +1102,7 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
             v, g = _objective(model, mu0 + z @ N, 1.0)
             return v, N @ g
 
-        z, _ = _minimize(fun_n, d, radius, target)
+        z, _ = _minimize(fun_n, d, radius, target, give_up=tol)
         normal_mu = mu0 + z @ N
     n_val, n_arg, n_lo = _hext(model, normal_mu)
     n_res = A @ normal_mu - 1.0
@@ -1113,24 +1119,25 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
             return v, np.delete(N @ g, fixed)
 
         best: tuple[float, Array] | None = None
-        for fixed in range(d):
-            for sign in (1.0, -1.0):
-                if d == 1:
-                    full = np.array([sign])
-                else:
-                    zz, _ = _minimize(
-                        lambda q, f=fixed, sg=sign: fun_a(q, f, sg),
-                        d - 1,
-                        math.sqrt(d - 1.0),
-                        0.0,
-                    )
-                    full = np.insert(zz, fixed, sign)
-                mu_a = full @ N
-                mu_a = mu_a / np.linalg.norm(mu_a)
-                v, _ = _objective(model, mu_a, 0.0)
-                if best is None or v < best[0]:
-                    best = (v, mu_a)
+        faces = [(0, 1.0), (0, -1.0)] if d == 1 else [(f, sg) for f in range(d) for sg in (1, -1)]
+        for fixed, sign in faces:
             if d == 1:
+                full = np.array([sign])
+            else:
+                zz, _ = _minimize(
+                    lambda q, f=fixed, sg=float(sign): fun_a(q, f, sg),
+                    d - 1,
+                    math.sqrt(d - 1.0),
+                    target,
+                    give_up=tol,
+                )
+                full = np.insert(zz, fixed, float(sign))
+            mu_a = full @ N
+            mu_a = mu_a / np.linalg.norm(mu_a)
+            v, _ = _objective(model, mu_a, 0.0)
+            if best is None or v < best[0]:
+                best = (v, mu_a)
+            if v <= target:
                 break
         assert best is not None
         a_mu = best[1]
