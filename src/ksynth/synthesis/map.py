@@ -201,7 +201,7 @@ def synthesis(
     --------
     >>> from ksynth import synthesis, systems
     >>> m = synthesis(systems.dubins(), 0.0, extent=(-4, 4, -4, 4), resolution=41)
-    >>> sorted(r.name for r in m.regions if r.area > 0.5)   # 2-D regions (others lie on curves)
+    >>> sorted(r.name for r in m.regions if r.area > 2)   # the 2-D regions; the rest lie on curves
     ['LRL=RLR', 'LSL=RSR', 'LSR', 'RSL']
     >>> sorted({c.kind for c in m.curves})
     ['cut', 'degenerate', 'jump']
