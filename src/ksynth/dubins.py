@@ -359,18 +359,10 @@ def _fast_path(
     Equivalent to ``Path(system, start, list(zip(names, durs)), meta=...)`` but skips the
     per-segment validation, which dominates the latency of :func:`shortest_path`.
     """
-    p = Path.__new__(Path)
-    st = np.array(start, dtype=np.float64)
-    st.flags.writeable = False
-    d = np.array(durs, dtype=np.float64)
-    d.flags.writeable = False
     by_name = {c.name: c for c in system.controls}
-    object.__setattr__(p, "_system", system)
-    object.__setattr__(p, "_start", st)
-    object.__setattr__(p, "_controls", tuple(by_name[n] for n in names))
-    object.__setattr__(p, "_durations", d)
-    object.__setattr__(p, "_meta", {"method": "analytic", "word": word})
-    return p
+    return Path._trusted(
+        system, start, [by_name[n] for n in names], durs, {"method": "analytic", "word": word}
+    )
 
 
 def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Path:

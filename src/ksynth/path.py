@@ -173,6 +173,33 @@ class Path:
         self._meta = dict(meta or {})
 
     @classmethod
+    def _trusted(
+        cls,
+        system: System,
+        start: Array,
+        controls: Sequence[Control],
+        durations: Sequence[float],
+        meta: Mapping[str, Any] | None = None,
+    ) -> Path:
+        """A path from parts the caller guarantees valid (internal, for the solvers).
+
+        ``controls`` must be controls of ``system``, ``durations`` finite and >= 0 and
+        ``start`` a valid pose. Skips the per-segment checks of :meth:`__init__`, which
+        dominate the latency of a single closed-form query.
+        """
+        p = cls.__new__(cls)
+        st = np.array(start, dtype=np.float64)
+        st.flags.writeable = False
+        d = np.array(durations, dtype=np.float64)
+        d.flags.writeable = False
+        p._system = system
+        p._start = st
+        p._controls = tuple(controls)
+        p._durations = d
+        p._meta = dict(meta or {})
+        return p
+
+    @classmethod
     def from_word(
         cls, system: System, start: ArrayLike, word: str | Sequence[str], durations: ArrayLike
     ) -> Path:
