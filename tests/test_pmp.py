@@ -862,3 +862,22 @@ def test_compiled_kernels_match_numpy_reference():
             mu = rng.normal(size=3)
             for x, y in zip(pmp._hext(fast, mu), pmp._hext_ref(ref, mu), strict=True):
                 np.testing.assert_allclose(x, y, atol=1e-12)
+
+
+def test_near_degenerate_dubins_optima_certify():
+    """Goals within 1e-14..1e-6 of a one- or two-segment flow: tiny or full-loop segments,
+    nearly dependent Lagrange rows. Every optimal Dubins path still certifies."""
+    rng = np.random.default_rng(101)
+    twist = {"L": (1, 0, 1), "S": (1, 0, 0), "R": (1, 0, -1)}
+    nonunique = 0
+    for _ in range(1500):
+        start = rng.uniform(-3, 3, 3)
+        goal = start.copy()
+        for _ in range(rng.integers(1, 3)):
+            goal = se2.flow(goal, twist["LSR"[rng.integers(3)]], rng.uniform(0, 3))
+        goal = goal + rng.normal(size=3) * 10.0 ** rng.uniform(-14, -6)
+        p = dubins.shortest_path(start, goal, 1.0)
+        cert = p.certificate()
+        assert cert.ok, (p, cert.reason)
+        nonunique += not cert.unique
+    assert nonunique > 100  # the degenerate ones are reported as families, not forced

@@ -114,9 +114,11 @@ Array = NDArray[np.float64]
 
 _TWO_PI = 2.0 * math.pi
 # Singular values below this fraction of the largest one count as zero (free directions
-# of the Lagrange family). The family search keeps the residual in its objective, so a
-# nearly dependent row is still enforced to within the reported residual.
-_RANK_RTOL = 1e-9
+# of the Lagrange family). Solving along a direction with relative singular value s moves
+# μ by ~eps/s under rounding, so directions with s < 1e-7 are not determined to tol = 1e-9;
+# the family search keeps the residual in its objective, so a nearly dependent row is
+# still enforced to within the reported residual.
+_RANK_RTOL = 1e-7
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -988,7 +990,7 @@ def certify(
     tol: float = 1e-9,
     *,
     controls: System | None = None,
-    min_duration: float = 0.0,
+    min_duration: float | None = None,
 ) -> Certificate:
     """Check the Pontryagin necessary conditions on a path; return the certificate.
 
@@ -1003,9 +1005,12 @@ def certify(
         The control set ``U`` of the maximum condition; default ``path.system``. A path
         segment whose control is not in ``U`` must be an average of controls of ``U``
         tied with it (a relaxed, chattering arc).
-    min_duration : float
-        Segments with duration ``<= min_duration`` do not count (default 0: only
-        zero-duration segments are dropped). They still move the pose.
+    min_duration : float, optional
+        Segments with duration ``<= min_duration`` do not count (they still move the
+        pose). Default ``tol``: zero-duration segments, and rounding-level ones such as the
+        ``~1e-10`` slivers a closed form leaves when it clamps a degenerate segment, whose
+        removal moves the path by less than ``tol``. Pass 0 to count every segment of
+        positive duration.
 
     Returns
     -------
@@ -1029,7 +1034,10 @@ def certify(
     1. The rows of ``A`` are the spatial twists of the active segments, computed in a
        frame translated to the path's start (for accuracy far from the origin; ``c`` is
        converted back to the world frame). An SVD gives the rank, with singular values
-       below ``1e-9`` of the largest treated as zero.
+       below ``1e-7`` of the largest treated as zero: rounding (``~1e-16``) then moves the
+       multiplier by at most ``~1e-9`` along the directions kept, and a nearly dependent
+       direction is left to the family search below, which still enforces its row through
+       the residual.
     2. **Normal**: a particular solution of ``A μ = 1`` (least squares) and the null-space
        basis give the family. With a null space, the member minimising
        ``max(margin, |residual|)`` is found by bisection or the ellipsoid method (convex).
@@ -1057,7 +1065,9 @@ def certify(
     if tol_a.shape != () or not tol_a > 0:
         raise NonPositiveError(f"tol must be a scalar > 0, got {tol!r}")
     tol = float(tol_a)
-    min_dur = float(_validate.durations(min_duration, "min_duration"))
+    min_dur = (
+        tol if min_duration is None else float(_validate.durations(min_duration, "min_duration"))
+    )
     U = path.system if controls is None else _check_system(controls, "controls")
     if U.dim != path.dim:
         raise DimensionMismatchError(
@@ -1083,7 +1093,7 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
             "is trivially optimal (every multiplier is allowed)",
         )  # fmt: skip
     A = model.rows
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    Uf, s, Vt = np.linalg.svd(A, full_matrices=True)
     rank = int(np.sum(s > _RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
     N = Vt[rank:]
     d = N.shape[0]
@@ -1091,9 +1101,8 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
 
     # --- normal: A μ = 1 --------------------------------------------------------------
     ones = np.ones(n)
-    Vr = Vt[:rank]
-    Ur = A @ Vr.T  # = U_r diag(s_r)
-    mu0 = Vr.T @ ((Ur.T @ ones) / s[:rank] ** 2) if rank else np.zeros(D)
+    # truncated pseudo-inverse: μ0 = V_r diag(1/s_r) U_rᵀ 1
+    mu0 = Vt[:rank].T @ ((Uf[:, :rank].T @ ones) / s[:rank]) if rank else np.zeros(D)
     normal_mu = mu0
     if d:
         radius = 100.0 * max(1.0, float(np.linalg.norm(mu0)))
@@ -1387,7 +1396,7 @@ def _solve3(M: Array, r: Array) -> tuple[Array, Array]:
 
 
 def certify_batch(
-    batch: PathBatch, tol: float = 1e-9, *, min_duration: float = 0.0
+    batch: PathBatch, tol: float = 1e-9, *, min_duration: float | None = None
 ) -> BatchCertificate:
     """Certify many paths of one planar system at once (vectorized over paths).
 
@@ -1435,7 +1444,9 @@ def certify_batch(
     if tol_a.shape != () or not tol_a > 0:
         raise NonPositiveError(f"tol must be a scalar > 0, got {tol!r}")
     tol = float(tol_a)
-    min_dur = float(_validate.durations(min_duration, "min_duration"))
+    min_dur = (
+        tol if min_duration is None else float(_validate.durations(min_duration, "min_duration"))
+    )
     lead = batch.shape
     K = batch.controls.shape[-1]
     idx = np.ascontiguousarray(batch.controls).reshape(-1, K)
