@@ -46,7 +46,10 @@ the member that minimises ``max(margin, |residual|)`` — a convex function of t
 coordinates, minimised by bisection (one free dimension) or the central-cut ellipsoid
 method (more) — and flags ``unique = False``. That member is *a* multiplier that proves
 the conditions hold, not *the* multiplier; the whole family is in ``Certificate.family``.
-The least-squares minimum-norm solution is only the starting point of that search.
+The least-squares minimum-norm solution is only the starting point of that search. When
+the search fails it stops as soon as its lower bound proves that no member (within a
+ball of radius ``100 max(1, |mu0|)``) reaches ``tol``, so the margin then reported is that
+of the best member found: an upper bound on the least violation.
 
 When no member of the normal family satisfies the conditions and the twists leave a
 null space, an **abnormal** multiplier (``H = 0``, ``|μ| = 1``) is searched in that null
@@ -65,6 +68,16 @@ controls of the set* (a relaxed control). Such a singular arc means **chattering
 path is a relaxed extremal whose time no path of the control set attains (Dubins with
 only ``L`` and ``R``: chattering between them approximates ``S``; seed paper §1,
 Furtuna's thesis). A chattering certificate is not ``ok``.
+
+Segments, tolerance, speed
+--------------------------
+Only *active* segments count: duration ``> min_duration`` (default ``tol``), so zero
+segments and rounding-level slivers are dropped (they still move the pose). ``tol``
+bounds the residuals and the margin in units of ``H`` (``H = 1``). Planar models and the
+closed-form extremes run in numba kernels (:mod:`ksynth._pmp_kernels`, loaded on the first
+certificate, so ``import ksynth.pmp`` needs numpy only); the numpy reference formulas are
+kept beside them and tested against them. :func:`certify_batch` is numpy over the path
+axis.
 
 Sources: references §2 (PMP for finite control sets), §4.6 (worked multipliers), §6.2–6.3
 (3-D momentum, gradients); the seed paper (Wang & Li) Eqs. 2d_generic, nc_generic,
@@ -899,8 +912,9 @@ class Certificate:
     segments : tuple of int
         Path indices of the active segments (duration above ``min_duration``).
     margin : float
-        ``max over controls and instants of H_u - H``: > 0 means the maximum condition
-        fails; found exactly from the closed-form switching functions.
+        ``max over controls and instants of H_u - H`` for the reported multiplier: > 0
+        means the maximum condition fails; found exactly from the closed-form switching
+        functions (references §2.5), never by sampling.
     margin_at : tuple (int, str, float)
         Where the margin is reached: path segment index, control name, path time.
     singular_arcs : tuple of SingularArc
