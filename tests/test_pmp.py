@@ -881,3 +881,15 @@ def test_near_degenerate_dubins_optima_certify():
         assert cert.ok, (p, cert.reason)
         nonunique += not cert.unique
     assert nonunique > 100  # the degenerate ones are reported as families, not forced
+
+
+def test_compiled_3d_kernel_matches_numpy_reference():
+    rng = np.random.default_rng(92)
+    for U in (systems.airplane(roll=True), _embed(car, "dubins in 3-D")):
+        for _ in range(20):
+            segs = [(U.names[rng.integers(len(U))], rng.uniform(0, 2.0)) for _ in range(6)]
+            p = Path(U, se3.exp(rng.normal(size=6), 1.0), segs)
+            fast, ref = pmp._model_3d(p, U, 0.1), pmp._model_3d_ref(p, U, 0.1)
+            for name in ("rows", "a", "b", "e", "span", "rate", "t0", "goal", "shift"):
+                np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-12)
+            assert fast.seg == ref.seg and np.array_equal(fast.own, ref.own)

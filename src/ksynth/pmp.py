@@ -599,6 +599,37 @@ def _rodrigues(n: Array, ang: float) -> Array:
 
 
 def _model_3d(path: Path, U: System, min_dur: float) -> _Model:
+    """The spatial model, built by the compiled kernel (see :func:`_model_3d_ref`)."""
+    K, m = len(path.controls), len(U)
+    tw = np.array([c.twist for c in path.controls]).reshape(K, 6)
+    rows = np.empty((K, 6))
+    a = np.empty((K, m, 6))
+    b = np.empty((K, m, 6))
+    e = np.empty((K, m, 6))
+    rot = np.empty(K, dtype=np.bool_)
+    span = np.empty(K)
+    rate = np.empty(K)
+    t0 = np.empty(K)
+    seg = np.empty(K, dtype=np.intp)
+    own = np.empty(K, dtype=np.intp)
+    goal = np.eye(4)
+    st = np.array(path.start)
+    n = _kern().model3d(
+        st[:3, :3].copy(), tw, np.array(path.durations), U.twists, min_dur, rows, a, b, e,
+        rot, span, rate, t0, seg, own, goal,
+    )  # fmt: skip
+    goal[:3, 3] += st[:3, 3]
+    own = own[:n]
+    for i in np.flatnonzero(own < 0):
+        own[i] = _index_in(U, path.controls[int(seg[i])])
+    return _Model(
+        3, rows[:n], a[:n], b[:n], e[:n], rot[:n], span[:n], rate[:n], t0[:n],
+        tuple(int(v) for v in seg[:n]), own, st[:3, 3].copy(), U, path, goal,
+    )  # fmt: skip
+
+
+def _model_3d_ref(path: Path, U: System, min_dur: float) -> _Model:
+    """Numpy reference of :func:`_model_3d` (same formulas; kept for tests)."""
     st = path.start
     shift = st[:3, 3].copy()
     R = st[:3, :3].copy()
