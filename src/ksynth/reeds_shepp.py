@@ -56,7 +56,10 @@ All tied words are reported in ``ShortestPaths.ties``; the representative ``word
 first tied word in :data:`WORDS` order. ``length`` is the minimum over the words (the number
 :func:`distance` returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those
 of the representative, whose absolute sum differs from ``length`` by at most the tie
-tolerance.
+tolerance. Genuine ties are common: a straight line or a single arc is reached by several
+CSC words with zero arcs, and C|C|C optima always come in pairs (``L+ | R- | L+`` and
+``R- | L+ | R-`` both turn counter-clockwise throughout, so each has length ``ρ`` times the
+heading change; a turn in place by π ties all four).
 
 Examples
 --------
