@@ -131,6 +131,33 @@ def test_worked_rs_cccc_whirl():
     assert [a.kind for a in cert.singular_arcs] == ["whirl"] * 3
 
 
+@pytest.mark.parametrize(
+    ("start", "length", "word"),
+    [
+        ((1, 1, 0), 2.1805311155, "L+ | R- L- | R+"),
+        ((0, 1, 0), 2.6362321433, None),
+        ((0.5, 0.4, 0), 1.4165521341, None),
+        ((0, 0, np.pi), 3.1415926536, None),
+        ((2, 0, 0), 2.0, "S-"),
+        ((0, 2, 0), 3.6469531639, None),
+        ((-3, -1.5, 0.7), 3.3738616389, "R+ S+ R+"),
+        ((2, 2, -2.0), 3.9194809495, None),
+        ((4, -3, 1.0), 5.8039197046, None),
+    ],
+)
+def test_worked_rs_table_certifies(start, length, word):
+    """The Reeds–Shepp rows of references §4.6 (goal at the origin): the optima certify."""
+    p = _rs().shortest_path(start, (0, 0, 0), 1.0)
+    assert p.length == pytest.approx(length, abs=1e-9)
+    if word is not None:
+        assert p.word == word
+    if start == (1, 1, 0):  # the signed segments of the table
+        np.testing.assert_allclose(p.durations, [0.19460, 0.89566, 0.89566, 0.19460], atol=6e-6)
+    cert = p.certificate()
+    assert cert.ok and cert.margin <= TOL and cert.residual <= TOL, cert.reason
+    assert cert.c_lagrange == pytest.approx(cert.c, abs=1e-14)  # goal at the origin
+
+
 def test_hamiltonian_along_certified_path():
     """H_{u_i} = 1 on every segment; the other controls stay <= 1 (sampled)."""
     p = dubins.shortest_path((-3, -1.5, 0), (0, 0, 0))
@@ -467,11 +494,7 @@ def test_lagrange_c_against_arm_jacobian():
     """c_L = c_PMP + k × g, with (k, c_L) solved from finite differences of the end pose
     in each duration t_i (the arm Jacobian, references §2.2, §7 item 1)."""
     rng = np.random.default_rng(41)
-    try:
-        mod = _rs()
-        mod.shortest_path((0, 0, 0), (1, 2, 0.3), 1.0)
-    except Exception:  # pragma: no cover - fall back while RS is not there
-        mod = dubins
+    mod = _rs()
     checked = 0
     h = 1e-6
     while checked < 100:
