@@ -7,7 +7,7 @@ The same 200,000 random pairs (positions uniform in [-5, 5]^2, headings uniform 
 * OMPL ``ReedsSheppStateSpace(1).distance`` in a Python loop that fills the two states of
   each pair (``a.setX(..); ...; s.distance(a, b)``).
 
-Also: ``shortest`` relative to ``distance`` (goal <= 2x), the latency of one
+Also: ``shortest`` relative to ``distance`` (best of three runs each; goal <= 2x), the latency of one
 ``shortest_path`` call (goal <= 20 µs), and a cold ``import ksynth`` plus first call in a
 fresh interpreter with numba's cache warm (goal <= 1.5 s). Goal for the ratio: ksynth
 >= 4x faster than OMPL. Prints; asserts nothing.
@@ -113,9 +113,12 @@ def main() -> None:
             f"max relative difference {rel:.1e}"
         )
 
-    _, wall_s, _ = _timed(lambda: rs.shortest(start, goal))
+    # the machine is shared: compare shortest and distance by the best of three runs each
+    best_d = min(_timed(lambda: rs.distance(start, goal))[1] for _ in range(3))
+    best_s = min(_timed(lambda: rs.shortest(start, goal))[1] for _ in range(3))
     print(
-        f"ksynth shortest : {wall_s * 1e3:7.1f} ms = {wall_s / wall_d:.2f}x distance (goal <= 2x)"
+        f"ksynth shortest : {best_s * 1e3:7.1f} ms = {best_s / best_d:.2f}x distance "
+        f"({best_d * 1e3:.1f} ms; best of 3 each; goal <= 2x)"
     )
 
     lat = []
