@@ -7,6 +7,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..geometry._kernels import flow_cs
+
 MAX_ROWS = 8  # segments per path handled by batch_multipliers
 
 
@@ -25,8 +27,8 @@ def batch_multipliers(start, controls, durations, twists, mu, residual):  # prag
 
     Exactly three active rows: Cramer on ``A``. More: normal equations ``AᵀA μ = Aᵀ1``.
     Fewer, or a singular system (relative determinant below 1e-12), or more than
-    ``MAX_ROWS`` active segments: NaN. The heading is carried as (cos, sin) and rotated by
-    each segment's exact ``(cos φ, sin φ)`` from the half angle, as in ``ksynth.se2.flow``.
+    ``MAX_ROWS`` active segments: NaN. Poses advance by the shared exact flow step
+    (:func:`ksynth.geometry._kernels.flow_cs`).
     """
     n, k = controls.shape
     chunks = 64  # buffers are allocated per chunk, not per path
@@ -57,27 +59,7 @@ def _one(i, start, controls, durations, twists, mu, residual, rows, g, hv, k):  
                 rows[m, 1] = sh * vx + ch * vy - w * x
                 rows[m, 2] = w
             m += 1
-        phi = w * t
-        if phi == 0.0:
-            s1, s2, cp, sp = 1.0, 0.0, 1.0, 0.0
-        else:
-            h = 0.5 * phi
-            sn, cs = math.sin(h), math.cos(h)
-            sp = 2.0 * sn * cs  # sin φ
-            om = 2.0 * sn * sn  # 1 - cos φ, no cancellation
-            cp = 1.0 - om
-            if abs(phi) < 1e-4:
-                p2 = phi * phi
-                s1 = 1.0 - p2 / 6.0 + p2 * p2 / 120.0
-                s2 = phi * (0.5 - p2 / 24.0 + p2 * p2 / 720.0)
-            else:
-                s1 = sp / phi
-                s2 = om / phi
-        bx = t * (vx * s1 - vy * s2)
-        by = t * (vx * s2 + vy * s1)
-        x += ch * bx - sh * by
-        y += sh * bx + ch * by
-        ch, sh = ch * cp - sh * sp, sh * cp + ch * sp
+        x, y, ch, sh = flow_cs(x, y, ch, sh, vx, vy, w, t)
     mu[i, 0] = mu[i, 1] = mu[i, 2] = np.nan
     residual[i] = np.nan
     if m < 3 or m > MAX_ROWS:
