@@ -2,16 +2,87 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from . import _validate
 from .controls import System
 from .path import Path
 
-__all__ = ["ShortestPaths"]
+__all__ = ["ShortestPaths", "prepare", "scalar_query"]
+
+Array = NDArray[np.float64]
+
+#: Headings beyond this (rad) are reduced with exact ``fmod`` before the kernels see them:
+#: the Dubins kernels' sine and cosine reduce arguments exactly only up to about 1e6 rad.
+_MAX_ANGLE = 1e6
+_TWO_PI = 2.0 * math.pi
+
+
+def prepare(
+    start: ArrayLike, goal: ArrayLike, radius: ArrayLike
+) -> tuple[tuple[int, ...], Array, Array, Array, Array, Array, Array]:
+    """Validate, broadcast, and flatten to contiguous ``(n, 3), (n, 3), (n,)``.
+
+    Returns the leading shape, the broadcast (read-only views of the) inputs, and the
+    flat C-contiguous arrays handed to a kernel (copies only where needed).
+    """
+    st = _validate.finite(start, "start", (3,))
+    gl = _validate.finite(goal, "goal", (3,))
+    rho = _validate.positive(radius, "radius")
+    lead = _validate.broadcast(("start", st, 1), ("goal", gl, 1), ("radius", rho, 0))
+    st_b = np.broadcast_to(st, (*lead, 3))  # read-only views, for the result
+    gl_b = np.broadcast_to(gl, (*lead, 3))
+    rho_b = np.broadcast_to(rho, lead)
+    n = math.prod(lead)
+    st_f = _flat(st, st_b, (n, 3))
+    gl_f = _flat(gl, gl_b, (n, 3))
+    rho_f = _flat(rho, rho_b, (n,))
+    return lead, st_b, gl_b, rho_b, _headings_reduced(st_f), _headings_reduced(gl_f), rho_f
+
+
+def _flat(a: Array, a_b: Array, shape: tuple[int, ...]) -> Array:
+    """``a`` broadcast and reshaped to ``shape``: C-contiguous and writeable (a read-only
+    array would make numba compile a second specialization); copied only if needed."""
+    src = a if a.shape == a_b.shape else a_b
+    return np.require(src.reshape(shape), requirements=("C", "W"))
+
+
+def _headings_reduced(q: Array) -> Array:
+    """``q`` with headings ``|θ| > _MAX_ANGLE`` replaced by ``fmod(θ, 2π)`` (a copy if so)."""
+    big = np.abs(q[:, 2]) > _MAX_ANGLE
+    if big.any():
+        q = q.copy()
+        q[big, 2] = np.fmod(q[big, 2], _TWO_PI)
+    return q
+
+
+def scalar_query(
+    start: Any, goal: Any, radius: Any
+) -> tuple[float, float, float, float, float, float, float] | None:
+    """The seven floats of a single query, or None when the slow path must decide."""
+    if isinstance(radius, np.ndarray) and radius.ndim != 0:
+        return None
+    for a in (start, goal):
+        if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
+            return None
+    try:
+        x0, y0, t0 = start
+        x1, y1, t1 = goal
+        q = (float(x0), float(y0), float(t0), float(x1), float(y1), float(t1), float(radius))
+    except (TypeError, ValueError):
+        return None
+    if not all(map(math.isfinite, q)) or not q[6] > 0:
+        return None
+    if abs(q[2]) > _MAX_ANGLE or abs(q[5]) > _MAX_ANGLE:
+        t0, t1 = (math.fmod(t, _TWO_PI) if abs(t) > _MAX_ANGLE else t for t in (q[2], q[5]))
+        q = (q[0], q[1], t0, q[3], q[4], t1, q[6])
+    return q
 
 
 @dataclass(frozen=True, eq=False)

@@ -51,7 +51,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -59,8 +58,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, systems
-from ._closed_form import ShortestPaths
+from . import systems
+from ._closed_form import ShortestPaths, prepare, scalar_query
 from .controls import System
 from .errors import ShapeError
 from .path import Path
@@ -83,11 +82,6 @@ TIE_RTOL = 1e-10
 ANG_TOL = 1e-12
 
 Array = NDArray[np.float64]
-
-# Headings beyond this are reduced with (exact) fmod before they reach the kernels, whose
-# sine and cosine reduce arguments exactly only up to about 1e6 rad.
-_MAX_ANGLE = 1e6
-_TWO_PI = 2.0 * math.pi
 
 _kernels: ModuleType | None = None
 # size-0 placeholders for the outputs a kernel mode does not write
@@ -112,67 +106,6 @@ def _k() -> ModuleType:
 def _system(radius: float) -> System:
     """``systems.dubins(radius)``, cached (a :class:`System` is immutable)."""
     return systems.dubins(radius)
-
-
-def _prepare(
-    start: ArrayLike, goal: ArrayLike, radius: ArrayLike
-) -> tuple[tuple[int, ...], Array, Array, Array, Array, Array, Array]:
-    """Validate, broadcast, and flatten to contiguous ``(n, 3), (n, 3), (n,)``.
-
-    Returns the leading shape, the broadcast (read-only views of the) inputs, and the
-    flat C-contiguous arrays handed to a kernel (copies only where needed).
-    """
-    st = _validate.finite(start, "start", (3,))
-    gl = _validate.finite(goal, "goal", (3,))
-    rho = _validate.positive(radius, "radius")
-    lead = _validate.broadcast(("start", st, 1), ("goal", gl, 1), ("radius", rho, 0))
-    st_b = np.broadcast_to(st, (*lead, 3))  # read-only views, for the result
-    gl_b = np.broadcast_to(gl, (*lead, 3))
-    rho_b = np.broadcast_to(rho, lead)
-    n = math.prod(lead)
-    st_f = _flat(st, st_b, (n, 3))
-    gl_f = _flat(gl, gl_b, (n, 3))
-    rho_f = _flat(rho, rho_b, (n,))
-    return lead, st_b, gl_b, rho_b, _headings_reduced(st_f), _headings_reduced(gl_f), rho_f
-
-
-def _flat(a: Array, a_b: Array, shape: tuple[int, ...]) -> Array:
-    """``a`` broadcast and reshaped to ``shape``: C-contiguous and writeable (a read-only
-    array would make numba compile a second specialization); copied only if needed."""
-    src = a if a.shape == a_b.shape else a_b
-    return np.require(src.reshape(shape), requirements=("C", "W"))
-
-
-def _headings_reduced(q: Array) -> Array:
-    """``q`` with headings ``|θ| > _MAX_ANGLE`` replaced by ``fmod(θ, 2π)`` (a copy if so)."""
-    big = np.abs(q[:, 2]) > _MAX_ANGLE
-    if big.any():
-        q = q.copy()
-        q[big, 2] = np.fmod(q[big, 2], _TWO_PI)
-    return q
-
-
-def _scalar_query(
-    start: Any, goal: Any, radius: Any
-) -> tuple[float, float, float, float, float, float, float] | None:
-    """The seven floats of a single query, or None when the slow path must decide."""
-    if isinstance(radius, np.ndarray) and radius.ndim != 0:
-        return None
-    for a in (start, goal):
-        if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
-            return None
-    try:
-        x0, y0, t0 = start
-        x1, y1, t1 = goal
-        q = (float(x0), float(y0), float(t0), float(x1), float(y1), float(t1), float(radius))
-    except (TypeError, ValueError):
-        return None
-    if not all(map(math.isfinite, q)) or not q[6] > 0:
-        return None
-    if abs(q[2]) > _MAX_ANGLE or abs(q[5]) > _MAX_ANGLE:
-        t0, t1 = (math.fmod(t, _TWO_PI) if abs(t) > _MAX_ANGLE else t for t in (q[2], q[5]))
-        q = (q[0], q[1], t0, q[3], q[4], t1, q[6])
-    return q
 
 
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
@@ -218,10 +151,10 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> dubins.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0]], radius=1.0).round(6)
     array([ 4.      , 10.283185])
     """
-    q = _scalar_query(start, goal, radius)
+    q = scalar_query(start, goal, radius)
     if q is not None:
         return float(_k().shortest_scalar(*q)[4])
-    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     out = np.empty(rho.shape[0])
     k = _k()
     k.batch_kernel(k.DISTANCE, st, gl, rho, out, _E2, _E3, _EI, _E2, _EB)
@@ -278,7 +211,7 @@ def _all_words_segments(
     Segments are in length units and execution order; an infeasible word has length
     ``inf`` and segments 0.
     """
-    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     n = rho.shape[0]
     lens = np.empty((n, 6))
     segs = np.empty((n, 6, 3))
@@ -328,7 +261,7 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
     >>> [sp.word_names[w] for w in sp.word], sp.length.round(4).tolist()
     (['LSR', 'LSR'], [3.3962, 6.7925])
     """
-    lead, st_b, gl_b, rho_b, st, gl, rho = _prepare(start, goal, radius)
+    lead, st_b, gl_b, rho_b, st, gl, rho = prepare(start, goal, radius)
     n = rho.shape[0]
     word = np.empty(n, dtype=np.int8)
     segs = np.empty((n, 3))
@@ -399,11 +332,11 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
     >>> p.word, round(p.length, 6), p.end().round(12).tolist()
     ('RSL', 3.396237, [3.0, -1.5, 0.0])
     """
-    fast = _scalar_query(start, goal, radius)
+    fast = scalar_query(start, goal, radius)
     if fast is not None:
         q: tuple[float, ...] = fast
     else:
-        lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+        lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
         if lead:
             raise ShapeError(
                 f"shortest_path takes one query: start (3,), goal (3,), scalar radius; "

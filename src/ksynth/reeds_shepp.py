@@ -75,7 +75,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -83,8 +82,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, systems
-from ._closed_form import ShortestPaths
+from . import systems
+from ._closed_form import ShortestPaths, prepare, scalar_query
 from .controls import System
 from .errors import ShapeError
 from .path import Path, format_word
@@ -175,43 +174,6 @@ def _system(radius: float) -> System:
     return systems.reeds_shepp(radius)
 
 
-def _prepare(
-    start: ArrayLike, goal: ArrayLike, radius: ArrayLike
-) -> tuple[tuple[int, ...], Array, Array, Array, Array, Array, Array]:
-    """Validate and broadcast; return the leading shape, the broadcast views, and flat
-    contiguous ``(n, 3), (n, 3), (n,)`` copies for a kernel."""
-    st = _validate.finite(start, "start", (3,))
-    gl = _validate.finite(goal, "goal", (3,))
-    rho = _validate.positive(radius, "radius")
-    lead = _validate.broadcast(("start", st, 1), ("goal", gl, 1), ("radius", rho, 0))
-    n = math.prod(lead)
-    st_b = np.broadcast_to(st, (*lead, 3))
-    gl_b = np.broadcast_to(gl, (*lead, 3))
-    rho_b = np.broadcast_to(rho, lead)
-    st_f = np.ascontiguousarray(st_b.reshape(n, 3))
-    gl_f = np.ascontiguousarray(gl_b.reshape(n, 3))
-    rho_f = np.ascontiguousarray(rho_b.reshape(n))
-    return lead, st_b, gl_b, rho_b, st_f, gl_f, rho_f
-
-
-def _scalar(start: Any, goal: Any, radius: Any) -> tuple[float, ...] | None:
-    """The seven floats of one plain query, or None to take the validated array path."""
-    if isinstance(radius, np.ndarray) and radius.ndim:
-        return None
-    for a in (start, goal):
-        if isinstance(a, np.ndarray) and a.shape != (3,):
-            return None
-    try:
-        x0, y0, t0 = start
-        x1, y1, t1 = goal
-        q = (float(x0), float(y0), float(t0), float(x1), float(y1), float(t1), float(radius))
-    except (TypeError, ValueError):
-        return None
-    if not all(map(math.isfinite, q)) or not q[6] > 0.0:
-        return None
-    return q
-
-
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """Length of the shortest Reeds–Shepp path from ``start`` to ``goal``.
 
@@ -254,10 +216,10 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> rs.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0], [0, 0, np.pi]]).round(6)
     array([4.      , 4.      , 3.141593])
     """
-    q = _scalar(start, goal, radius)
+    q = scalar_query(start, goal, radius)
     if q is not None:
         return float(_k().shortest_scalar(*q)[1])
-    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     out = np.empty(rho.shape[0])
     _k().distance_kernel(st, gl, rho, out)
     if not lead:
@@ -273,7 +235,7 @@ def _all_words_segments(
     Segments are in length units and execution order; an infeasible word has length
     ``inf`` and segments 0. Used by the tests to simulate every candidate.
     """
-    lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     n = rho.shape[0]
     lens = np.empty((n, 48))
     segs = np.empty((n, 48, 5))
@@ -364,7 +326,7 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
     >>> sp.length.shape, sp.segments.shape, sp.ties.shape
     ((2,), (2, 5), (2, 48))
     """
-    lead, st_b, gl_b, rho_b, st, gl, rho = _prepare(start, goal, radius)
+    lead, st_b, gl_b, rho_b, st, gl, rho = prepare(start, goal, radius)
     n = rho.shape[0]
     length = np.empty(n)
     word = np.empty(n, dtype=np.int8)
@@ -387,19 +349,12 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
 
 
 def _trusted_path(system: System, start: Array, segs: list[tuple[str, float]], word: str) -> Path:
-    """A :class:`Path` from parts known to be valid (skips per-segment validation)."""
-    p = Path.__new__(Path)
-    st = np.array(start, dtype=np.float64)
-    st.flags.writeable = False
-    d = np.array([t for _, t in segs], dtype=np.float64)
-    d.flags.writeable = False
+    """A :class:`Path` from the kernel's trusted output (see :meth:`Path._trusted`)."""
     by_name = {c.name: c for c in system.controls}
-    object.__setattr__(p, "_system", system)
-    object.__setattr__(p, "_start", st)
-    object.__setattr__(p, "_controls", tuple(by_name[n] for n, _ in segs))
-    object.__setattr__(p, "_durations", d)
-    object.__setattr__(p, "_meta", {"method": "analytic", "word": word})
-    return p
+    return Path._trusted(
+        system, start, [by_name[n] for n, _ in segs], [t for _, t in segs],
+        {"method": "analytic", "word": word},
+    )  # fmt: skip
 
 
 def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Path:
@@ -439,15 +394,17 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
     >>> p.end().round(12).tolist()
     [2.0, 2.0, -2.0]
     """
-    q = _scalar(start, goal, radius)
-    if q is None:
-        lead, _, _, _, st, gl, rho = _prepare(start, goal, radius)
+    fast = scalar_query(start, goal, radius)
+    if fast is None:
+        lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
         if lead:
             raise ShapeError(
                 "shortest_path takes one query (start (3,), goal (3,), scalar radius); "
                 f"the leading shape is {lead}: use shortest() for batches"
             )
-        q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
+        q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
+    else:
+        q = fast
     w, _, *seg = _k().shortest_scalar(*q)
     letters = LETTERS[w]
     segs = [
