@@ -629,6 +629,149 @@ def _visit_at(
 
 
 @njit(cache=True)
+def _seed(
+    psi, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
+    ncand, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Newton from the extremal of ``μ(ψ)`` cut at its visit ``nseg`` (Algorithm A seeded by
+    the scan, references §3.4): used where the scan cannot bracket a root (the visit ends
+    at a structure boundary, or a fold). Stores the polished path when it reaches the goal
+    and passes the maximum condition."""
+    ok, _e, tg, _h, k1, k2, c, H = _visit_at(
+        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, 4.0 * Tub + 100.0,
+        seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+    )  # fmt: skip
+    counters[5] += 1
+    if not ok or H <= 0.0:
+        return ncand, Tub
+    q = nseg - 1
+    for r in range(nseg):
+        word[r] = seg_u[r]
+        durs[r] = seg_d[r]
+    durs[q] = tg
+    w = word[:nseg].copy()
+    d = durs[:nseg].copy()
+    mu = np.empty(3)
+    mu[0] = k1 / H
+    mu[1] = k2 / H
+    mu[2] = c / H
+    res = _polish(tw, w, d, nseg, mu, gx, gy, gth, 30)
+    if res > 1e-11 * (1.0 + abs(gx) + abs(gy)):
+        return ncand, Tub
+    marg, lag = _margin(tw, cb, rot, w, d, nseg, mu)
+    if marg > 1e-7 or lag > 1e-7:
+        return ncand, Tub
+    T = 0.0
+    for r in range(nseg):
+        T += d[r]
+    if T > Tub * (1.0 + 1e-9) + 1e-12:
+        return ncand, Tub
+    ncand, T2 = _add_candidate(
+        cw, cd, cn, cmu, cT, cfam, ncand, w, d, nseg, mu[0], mu[1], mu[2], 1.0, 0
+    )
+    counters[2] += 1
+    if T2 < Tub:
+        Tub = T2 * (1.0 + 1e-9) + 1e-12
+    return ncand, Tub
+
+
+@njit(cache=True)
+def _e_at(
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+):  # pragma: no cover - compiled  # fmt: skip
+    """``(ok, e, hash)`` of :func:`_visit_at`."""
+    ok, e, _tg, h, _k1, _k2, _c, _H = _visit_at(
+        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+    )  # fmt: skip
+    return ok, e, h
+
+
+@njit(cache=True)
+def _fold(
+    pl, pm, pr, em, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
+    ncand, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """A local minimum of ``|e|`` between samples: golden-section search of ``sign·e`` on
+    ``[pl, pr]``; a minimum across zero gives two brackets, one touching zero a seed."""
+    sg = 1.0 if em > 0 else -1.0
+    gr = 0.6180339887498949
+    a = pl
+    b = pr
+    x1 = b - gr * (b - a)
+    x2 = a + gr * (b - a)
+    Tbig = 4.0 * Tub + 100.0
+    ok1, e1, h1 = _e_at(
+        x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+    )  # fmt: skip
+    ok2, e2, h2 = _e_at(
+        x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+    )  # fmt: skip
+    if not (ok1 and ok2) or h1 != hsh or h2 != hsh:
+        return ncand, Tub
+    f1 = sg * e1
+    f2 = sg * e2
+    for _ in range(40):
+        counters[1] += 1
+        if f1 <= 0.0 or f2 <= 0.0:
+            break
+        if f1 < f2:
+            b = x2
+            x2 = x1
+            f2 = f1
+            x1 = b - gr * (b - a)
+            okn, en, hn = _e_at(
+                x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            )  # fmt: skip
+            if not okn or hn != hsh:
+                return ncand, Tub
+            f1 = sg * en
+        else:
+            a = x1
+            x1 = x2
+            f1 = f2
+            x2 = a + gr * (b - a)
+            okn, en, hn = _e_at(
+                x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            )  # fmt: skip
+            if not okn or hn != hsh:
+                return ncand, Tub
+            f2 = sg * en
+        if b - a < 1e-13:
+            break
+    if f1 <= 0.0 or f2 <= 0.0:
+        xm = x1 if f1 <= f2 else x2
+        fm = f1 if f1 <= f2 else f2
+        ncand, Tub = _refine(
+            pl, xm, em, sg * fm, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx,
+            rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn,
+            cmu, cT, cfam, ncand, counters,
+        )  # fmt: skip
+        ncand, Tub = _refine(
+            xm, pr, sg * fm, em, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx,
+            rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn,
+            cmu, cT, cfam, ncand, counters,
+        )  # fmt: skip
+        return ncand, Tub
+    fm = min(f1, f2)
+    if fm < 1e-6 * (1.0 + abs(gx) + abs(gy)):
+        xm = x1 if f1 <= f2 else x2
+        ncand, Tub = _seed(
+            xm, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x,
+            seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand,
+            counters,
+        )  # fmt: skip
+    return ncand, Tub
+
+
+@njit(cache=True)
 def _scan_arc(
     basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k,
@@ -667,6 +810,36 @@ def _scan_arc(
         )  # fmt: skip
         counters[0] += 1
     npool = ns
+    scale = 1.0 + abs(gx) + abs(gy)
+    # folds: a local minimum of |e| among three samples with one word prefix, where the
+    # parabola through them comes near zero, may hide two close roots
+    for s in range(1, ns - 1):
+        nv3 = min(P_nv[s - 1], P_nv[s], P_nv[s + 1])
+        for q in range(nv3):
+            if P_h[s - 1, q] != P_h[s, q] or P_h[s + 1, q] != P_h[s, q]:
+                break
+            if not (P_def[s - 1, q] and P_def[s, q] and P_def[s + 1, q]):
+                continue
+            if P_t0[s, q] > Tub:
+                continue
+            e0 = P_e[s - 1, q]
+            e1 = P_e[s, q]
+            e2 = P_e[s + 1, q]
+            if e1 == 0.0 or (e0 < 0.0) != (e1 < 0.0) or (e2 < 0.0) != (e1 < 0.0):
+                continue
+            if not (abs(e1) < abs(e0) and abs(e1) < abs(e2)):
+                continue
+            # vertex of the parabola through the three (equally spaced) samples
+            curv = e0 - 2.0 * e1 + e2
+            lin = 0.5 * (e2 - e0)
+            vert = e1 - lin * lin / (2.0 * curv) if curv != 0.0 else e1
+            if (vert < 0.0) == (e1 < 0.0) and abs(vert) > 0.25 * abs(e1):
+                continue
+            ncand, Tub = _fold(
+                P_psi[s - 1], P_psi[s], P_psi[s + 1], e1, P_k[s, q], P_h[s, q], basis, i, j,
+                tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th,
+                seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
+            )  # fmt: skip
     # stack of intervals (a, b, depth)
     nst = 0
     for s in range(ns - 2, -1, -1):
@@ -674,6 +847,7 @@ def _scan_arc(
         SB[nst] = s + 1
         SD[nst] = 0
         nst += 1
+    nloc = 0
     while nst > 0:
         nst -= 1
         a = SA[nst]
@@ -682,21 +856,21 @@ def _scan_arc(
         na = P_nv[a]
         nb = P_nv[b]
         nmin = na if na < nb else nb
-        split = False
+        # first visit (starting before the bound) whose word prefix differs
+        qd = -1
         for q in range(nmin):
             if P_h[a, q] != P_h[b, q]:
                 if min(P_t0[a, q], P_t0[b, q]) <= Tub:
-                    split = True
+                    qd = q
                 break
-        if not split and na != nb:
-            # an extra visit on one side, before the bound: the structure changed
-            if na > nb:
-                if P_t0[a, nb] <= Tub:
-                    split = True
-            else:
-                if P_t0[b, na] <= Tub:
-                    split = True
-        if split and dep < maxdepth and npool < POOL - 1 and P_psi[b] - P_psi[a] > 1e-11:
+        if qd < 0 and na != nb:
+            q = nmin
+            if q == 0 or P_h[a, q - 1] == P_h[b, q - 1]:
+                if (P_t0[a, q] if na > nb else P_t0[b, q]) <= Tub:
+                    qd = q
+        width = P_psi[b] - P_psi[a]
+        if qd >= 0 and dep < maxdepth and npool < POOL - 3 and width > 1e-11:
+            # coarse subdivision (separates neighbouring structure changes)
             mid = 0.5 * (P_psi[a] + P_psi[b])
             s = npool
             npool += 1
@@ -718,7 +892,8 @@ def _scan_arc(
                 nst += 1
             continue
         # brackets on the common, equal-prefix visits
-        for q in range(nmin):
+        lim = qd if qd >= 0 else nmin
+        for q in range(lim):
             if P_h[a, q] != P_h[b, q]:
                 break
             if not (P_def[a, q] and P_def[b, q]):
@@ -733,6 +908,85 @@ def _scan_arc(
                     skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0,
                     seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
                 )  # fmt: skip
+        if qd < 0:
+            continue
+        if width <= 1e-12 * (1.0 + abs(P_psi[a])) or nloc >= 4 * ns or npool >= POOL - 3:
+            # a located boundary (or the budget is spent): a root may sit on it (a segment
+            # of zero length) or the residual may change sign across it; seed Newton
+            lim2 = max(na, nb)
+            for q in range(qd, lim2):
+                for side in range(2):
+                    sd = a if side == 0 else b
+                    ot = b if side == 0 else a
+                    if q >= P_nv[sd] or not P_def[sd, q] or P_t0[sd, q] > Tub:
+                        continue
+                    e = P_e[sd, q]
+                    cross = False
+                    if q < P_nv[ot] and P_def[ot, q]:
+                        if abs(P_t0[ot, q] - P_t0[sd, q]) <= 1e-6 * (1.0 + P_t0[sd, q]):
+                            cross = (P_e[ot, q] < 0.0) != (e < 0.0)
+                    small = abs(e) <= (1e-6 if width <= 1e-9 else 1e-2) * scale
+                    if cross or small:
+                        ncand, Tub = _seed(
+                            P_psi[sd], P_k[sd, q], basis, i, j, tw, cb, rot, skip0, gx, gy,
+                            gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                            word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
+                        )  # fmt: skip
+            continue
+        # locate the structure change of visit qd: bisect on "same word prefix as the
+        # side that has it", with integrations cut at that visit
+        nloc += 1
+        counters[6] += 1
+        if qd < na:
+            ref = a
+        else:
+            ref = b
+        nseg = P_k[ref, qd]
+        hsh = P_h[ref, qd]
+        lo_ = P_psi[a]
+        hi_ = P_psi[b]
+        for _ in range(64):
+            if hi_ - lo_ <= 1e-13 * (1.0 + abs(lo_)):
+                break
+            pm = 0.5 * (lo_ + hi_)
+            # the samples' horizon: a visit that starts past it is missing there too
+            ok, _e, hm = _e_at(
+                pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint,
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            )  # fmt: skip
+            counters[1] += 1
+            same = ok and hm == hsh
+            if same == (ref == a):
+                lo_ = pm
+            else:
+                hi_ = pm
+        if lo_ == P_psi[a] or hi_ == P_psi[b]:
+            continue  # no change inside (a predicate that disagrees with the samples)
+        sl = npool
+        sr = npool + 1
+        npool += 2
+        P_psi[sl] = lo_
+        P_psi[sr] = hi_
+        for s2 in (sl, sr):
+            P_nv[s2] = _sample(
+                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
+            )  # fmt: skip
+            counters[0] += 1
+        if nst + 3 <= POOL:
+            SA[nst] = sr
+            SB[nst] = b
+            SD[nst] = maxdepth
+            nst += 1
+            SA[nst] = sl
+            SB[nst] = sr
+            SD[nst] = maxdepth
+            nst += 1
+            SA[nst] = a
+            SB[nst] = sl
+            SD[nst] = maxdepth
+            nst += 1
     return ncand, Tub
 
 
@@ -843,9 +1097,72 @@ def _singular_points(basis, lo, hi, i, tw, sigma, out):  # pragma: no cover - co
 
 
 @njit(cache=True)
+def _free_visits(
+    k1, k2, kx, ky, tw, cb, rot, j, gx, gy, gth, rgx, rgy, Tub, free, fvx, fvy, q0, n,
+    seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, word, durs, c, H,
+    cw, cd, cn, cmu, cT, cfam, ncand, counters,
+):  # pragma: no cover - compiled  # fmt: skip
+    """Candidates from the visits ``q0..n-1`` of ``j`` after a free singular arc.
+
+    After the free arc of duration τ the extremal is the τ = 0 one translated by ``τ v``
+    (``v = (fvx, fvy)``, parallel to ``k``), so each visit's residual is affine in τ.
+    """
+    for q in range(q0, n):
+        if seg_u[q] != j:
+            continue
+        if seg_t0[q] > Tub:
+            break
+        ok, e0, tg = _visit(
+            k1, k2, tw, cb, rot, j, seg_x[q], seg_y[q], seg_th[q], seg_d[q], gx, gy, gth, rgx, rgy
+        )
+        if not ok:
+            continue
+        if rot[j]:
+            slope = kx * fvx + ky * fvy
+            tau = -e0 / slope
+            tg2 = tg
+        else:
+            cj = math.cos(seg_th[q])
+            sj = math.sin(seg_th[q])
+            vx = cj * tw[j, 0] - sj * tw[j, 1]
+            vy = sj * tw[j, 0] + cj * tw[j, 1]
+            spj = math.hypot(vx, vy)
+            ux = vx / spj
+            uy = vy / spj
+            cr = fvx * uy - fvy * ux
+            if abs(cr) < 1e-12:
+                continue
+            tau = e0 / cr
+            # the foot point moves along the visit by -τ (v · u)
+            tg2 = tg - tau * (fvx * ux + fvy * uy) / spj
+        if tau < -1e-11 * (1.0 + Tub):
+            continue
+        if tau < 0.0:
+            tau = 0.0
+        if tg2 < -1e-9 or tg2 > seg_d[q] + 1e-9 * (1.0 + seg_d[q]):
+            continue
+        tg2 = min(max(tg2, 0.0), seg_d[q])
+        T = seg_t0[q] + tau + tg2
+        if T > Tub * (1.0 + 1e-9) + 1e-12:
+            continue
+        for r2 in range(q + 1):
+            word[r2] = seg_u[r2]
+            durs[r2] = seg_d[r2]
+        durs[free] = tau
+        durs[q] = tg2
+        ncand, T2 = _add_candidate(
+            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
+        )
+        counters[2] += 1
+        if T2 < Tub:
+            Tub = T2 * (1.0 + 1e-9) + 1e-12
+    return ncand, Tub
+
+
+@njit(cache=True)
 def _singular_family(
     k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth, rgx, rgy, Tub, maxev,
-    cw, cd, cn, cmu, cT, cfam, ncand, counters,
+    cw, cd, cn, cmu, cT, cfam, ncand, counters, S_f, S_i, S_su, S_sf,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Extremals of a singular multiplier (``|k| σ = H``), branching at singular encounters.
 
@@ -854,15 +1171,15 @@ def _singular_family(
     through, leave at once into another tied rotation, or run the translation for a free
     time ``τ`` and then leave into a tied rotation. At most one free arc per extremal:
     further free arcs give a continuum of equal-time paths whose ends (one arc of length
-    0) are already enumerated. After the free arc the rest of the extremal is the
-    ``τ = 0`` extremal translated by ``τ v``, so each visit's residual is affine in ``τ``
-    and solved exactly. Depth-first over decision sequences, re-integrating each.
+    0) are already enumerated. After the free arc the residuals are affine in ``τ`` and
+    solved exactly (:func:`_free_visits`). Depth first over the encounters, up to
+    ``maxev`` of them; each pending encounter is kept with its prefix (``S_*`` arrays) so
+    every branch is integrated once, and a branch stops when its time passes ``Tub``.
     """
     m = tw.shape[0]
     kn = math.hypot(k1, k2)
     kx = k1 / kn
     ky = k2 / kn
-    # the singular translations and their alignment headings
     sing_idx = np.empty(m, np.int64)
     sing_th = np.empty(m)
     nsing = 0
@@ -875,215 +1192,188 @@ def _singular_family(
             skip[t] = True
     if nsing == 0:
         return ncand, Tub
-    DMAX = maxev + 1
-    SMAX = 256
-    st_kind = np.zeros((SMAX, DMAX), np.int64)
-    st_rot = np.zeros((SMAX, DMAX), np.int64)
-    st_n = np.zeros(SMAX, np.int64)
-    nst = 1
-    seg_u = np.empty(MAXSEG + 4, np.int64)
-    seg_x = np.empty(MAXSEG + 4)
-    seg_y = np.empty(MAXSEG + 4)
-    seg_th = np.empty(MAXSEG + 4)
-    seg_t0 = np.empty(MAXSEG + 4)
-    seg_d = np.empty(MAXSEG + 4)
+    SMAX = S_f.shape[0]
+    NS = S_su.shape[1]
+    seg_u = np.empty(NS, np.int64)
+    seg_x = np.empty(NS)
+    seg_y = np.empty(NS)
+    seg_th = np.empty(NS)
+    seg_t0 = np.empty(NS)
+    seg_d = np.empty(NS)
     cand = np.empty(m, np.int64)
     tied = np.empty(m, np.int64)
-    word = np.empty(MAXSEG + 4, np.int64)
-    durs = np.empty(MAXSEG + 4)
-    Tint = Tub * (1.0 + 1e-6) + 1e-9
-    runs = 0
+    word = np.empty(NS, np.int64)
+    durs = np.empty(NS)
+    nmax = NS - 2
+    # ---- root: from the start to the first encounter
+    n = 0
+    x = 0.0
+    y = 0.0
+    th = 0.0
+    t = 0.0
+    if skip[i]:
+        # the arc's start control is a singular translation: the start is aligned with k
+        # (by construction) and is an encounter at time 0
+        u = -1
+        ev_t = i
+    else:
+        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, i, cand)
+        Tint = Tub * (1.0 + 1e-6) + 1e-9
+        n, status, x, y, th, t, u = _integrate(
+            k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tint, nmax,
+            nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+        )  # fmt: skip
+        counters[3] += 1
+        if status != 1 or t > Tub:
+            return ncand, Tub
+        ev_t = sing_idx[0]
+        for q in range(nsing):
+            if abs(_wrap(sing_th[q] - th)) < 1e-8:
+                ev_t = sing_idx[q]
+    nst = 0
+    # state: floats x, y, th, t, fvx, fvy; ints u, n, free, ev, ev_t
+    S_f[0, 0] = x
+    S_f[0, 1] = y
+    S_f[0, 2] = th
+    S_f[0, 3] = t
+    S_f[0, 4] = 0.0
+    S_f[0, 5] = 0.0
+    S_i[0, 0] = u
+    S_i[0, 1] = n
+    S_i[0, 2] = -1
+    S_i[0, 3] = 0
+    S_i[0, 4] = ev_t
+    for q in range(n):
+        S_su[0, q] = seg_u[q]
+        S_sf[0, q, 0] = seg_x[q]
+        S_sf[0, q, 1] = seg_y[q]
+        S_sf[0, q, 2] = seg_th[q]
+        S_sf[0, q, 3] = seg_t0[q]
+        S_sf[0, q, 4] = seg_d[q]
+    nst = 1
     while nst > 0:
         nst -= 1
-        nd = st_n[nst]
-        kinds = st_kind[nst].copy()
-        rots = st_rot[nst].copy()
-        runs += 1
-        if runs > 2000:
-            break
-        counters[3] += 1
-        # ---- run the decision sequence
-        x = 0.0
-        y = 0.0
-        th = 0.0
-        t = 0.0
-        n = 0
-        free = -1
-        fvx = 0.0
-        fvy = 0.0
-        ev = 0
-        eval_from = 0
-        # start: when the arc's start control is a singular translation, the start is
-        # aligned with k (by construction) and is an encounter at time 0
-        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, i, cand)
-        at_event = False
-        ev_t = -1
-        if skip[i]:
-            at_event = True
-            ev_t = i
-            u = -1
-        while True:
-            if not at_event:
-                if u < 0:
-                    break
-                n2, status, x, y, th, t, u = _integrate(
-                    k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tint, MAXSEG,
-                    nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, n, cand,
-                )  # fmt: skip
-                n = n2
-                if status != 1 or t > Tint or n >= MAXSEG:
-                    break
-                # which singular translation aligned
-                ev_t = sing_idx[0]
-                for q in range(nsing):
-                    if abs(_wrap(sing_th[q] - th)) < 1e-8:
-                        ev_t = sing_idx[q]
-            at_event = False
-            if ev >= maxev:
-                break
-            # tied rotations here
-            cth = math.cos(th)
-            sth = math.sin(th)
-            nt = 0
-            for r in range(m):
-                if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_H * 10:
-                    tied[nt] = r
-                    nt += 1
-            if ev >= nd:
-                # pending: push children
-                if nst + 2 * nt + 2 < SMAX and nd < DMAX:
-                    if u >= 0 and rot[u]:
-                        st_kind[nst, :] = kinds
-                        st_rot[nst, :] = rots
-                        st_kind[nst, nd] = 0
-                        st_rot[nst, nd] = u
-                        st_n[nst] = nd + 1
-                        nst += 1
-                    for q in range(nt):
-                        r = tied[q]
-                        ok, _worst = _valid_among(
-                            k1, k2, c, tw, cb, rot, r, tied, nt, x, y, cth, sth
-                        )
-                        if not ok:
-                            continue
-                        if r != u:
-                            st_kind[nst, :] = kinds
-                            st_rot[nst, :] = rots
-                            st_kind[nst, nd] = 1
-                            st_rot[nst, nd] = r
-                            st_n[nst] = nd + 1
-                            nst += 1
-                        if free < 0:
-                            st_kind[nst, :] = kinds
-                            st_rot[nst, :] = rots
-                            st_kind[nst, nd] = 2
-                            st_rot[nst, nd] = r
-                            st_n[nst] = nd + 1
-                            nst += 1
-                # the goal on this singular line (path ends on the free arc)
-                if free < 0 and j == ev_t:
-                    vx = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
-                    vy = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
-                    sp = math.hypot(vx, vy)
-                    dx = gx - x
-                    dy = gy - y
-                    off = (dx * vy - dy * vx) / sp
-                    along = (dx * vx + dy * vy) / (sp * sp)
-                    if (
-                        abs(_wrap(th - gth)) < 1e-9
-                        and abs(off) < 1e-9 * (1.0 + abs(gx) + abs(gy))
-                        and along >= -1e-12
-                        and t + along <= Tub * (1.0 + 1e-9) + 1e-12
-                    ):
-                        for r2 in range(n):
-                            word[r2] = seg_u[r2]
-                            durs[r2] = seg_d[r2]
-                        word[n] = ev_t
-                        durs[n] = max(along, 0.0)
-                        ncand, T2 = _add_candidate(
-                            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, n + 1, k1, k2, c, H, 1
-                        )
-                        if T2 < Tub:
-                            Tub = T2 * (1.0 + 1e-9) + 1e-12
-                break
-            kind = kinds[ev]
-            r = rots[ev]
-            ev += 1
-            if kind == 0:
-                if ev == nd:
-                    eval_from = n
-                continue  # pass: keep the current rotation (next event one turn later)
+        x = S_f[nst, 0]
+        y = S_f[nst, 1]
+        th = S_f[nst, 2]
+        t = S_f[nst, 3]
+        fvx = S_f[nst, 4]
+        fvy = S_f[nst, 5]
+        u = S_i[nst, 0]
+        n = S_i[nst, 1]
+        free = S_i[nst, 2]
+        ev = S_i[nst, 3]
+        ev_t = S_i[nst, 4]
+        for q in range(n):
+            seg_u[q] = S_su[nst, q]
+            seg_x[q] = S_sf[nst, q, 0]
+            seg_y[q] = S_sf[nst, q, 1]
+            seg_th[q] = S_sf[nst, q, 2]
+            seg_t0[q] = S_sf[nst, q, 3]
+            seg_d[q] = S_sf[nst, q, 4]
+        if t > Tub or n >= nmax:
+            continue
+        cth = math.cos(th)
+        sth = math.sin(th)
+        nt = 0
+        for r in range(m):
+            if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_H * 10:
+                tied[nt] = r
+                nt += 1
+        # the goal on this singular line: the path ends on the free arc
+        if free < 0 and j == ev_t:
+            vx = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
+            vy = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
+            sp = math.hypot(vx, vy)
+            dx = gx - x
+            dy = gy - y
+            off = (dx * vy - dy * vx) / sp
+            along = (dx * vx + dy * vy) / (sp * sp)
+            if (
+                abs(_wrap(th - gth)) < 1e-9
+                and abs(off) < 1e-9 * (1.0 + abs(gx) + abs(gy))
+                and along >= -1e-12
+                and t + along <= Tub * (1.0 + 1e-9) + 1e-12
+            ):
+                for r2 in range(n):
+                    word[r2] = seg_u[r2]
+                    durs[r2] = seg_d[r2]
+                word[n] = ev_t
+                durs[n] = max(along, 0.0)
+                ncand, T2 = _add_candidate(
+                    cw, cd, cn, cmu, cT, cfam, ncand, word, durs, n + 1, k1, k2, c, H, 1
+                )
+                if T2 < Tub:
+                    Tub = T2 * (1.0 + 1e-9) + 1e-12
+        # options: 0 pass, 1 leave now into r, 2 free arc then leave into r
+        for opt in range(2 * nt + 1):
+            if opt == 0:
+                if u < 0 or not rot[u]:
+                    continue
+                kind = 0
+                r = u
+            else:
+                r = tied[(opt - 1) // 2]
+                kind = 1 if (opt - 1) % 2 == 0 else 2
+                if kind == 1 and r == u:
+                    continue
+                if kind == 2 and free >= 0:
+                    continue
+                ok, _w = _valid_among(k1, k2, c, tw, cb, rot, r, tied, nt, x, y, cth, sth)
+                if not ok:
+                    continue
+            n1 = n
+            free1 = free
+            fvx1 = fvx
+            fvy1 = fvy
             if kind == 2:
-                cth = math.cos(th)
-                sth = math.sin(th)
-                free = n
-                fvx = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
-                fvy = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
+                free1 = n
+                fvx1 = cth * tw[ev_t, 0] - sth * tw[ev_t, 1]
+                fvy1 = sth * tw[ev_t, 0] + cth * tw[ev_t, 1]
                 seg_u[n] = ev_t
                 seg_x[n] = x
                 seg_y[n] = y
                 seg_th[n] = th
                 seg_t0[n] = t
                 seg_d[n] = 0.0
-                n += 1
-            if ev == nd:
-                eval_from = n
-            u = r
-        if n >= MAXSEG:
-            n = MAXSEG
-        # ---- candidates: visits of j after the free arc, residual affine in τ
-        if free >= 0:
-            q0 = free + 1 if free + 1 > eval_from else eval_from
-            for q in range(q0, n):
-                if seg_u[q] != j:
-                    continue
-                if seg_t0[q] > Tub:
-                    break
-                ok, e0, tg = _visit(
-                    k1, k2, tw, cb, rot, j, seg_x[q], seg_y[q], seg_th[q], seg_d[q],
-                    gx, gy, gth, rgx, rgy,
+                n1 = n + 1
+            Tint = Tub * (1.0 + 1e-6) + 1e-9
+            n2, status, x2, y2, th2, t2, u2 = _integrate(
+                k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, r, Tint, nmax,
+                nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, n1, cand,
+            )  # fmt: skip
+            counters[3] += 1
+            if free1 >= 0:
+                ncand, Tub = _free_visits(
+                    k1, k2, kx, ky, tw, cb, rot, j, gx, gy, gth, rgx, rgy, Tub, free1, fvx1,
+                    fvy1, n1, n2, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, word, durs, c, H,
+                    cw, cd, cn, cmu, cT, cfam, ncand, counters,
                 )  # fmt: skip
-                if not ok:
-                    continue
-                if rot[j]:
-                    slope = kx * fvx + ky * fvy
-                    tau = -e0 / slope
-                    tg2 = tg
-                else:
-                    cj = math.cos(seg_th[q])
-                    sj = math.sin(seg_th[q])
-                    vx = cj * tw[j, 0] - sj * tw[j, 1]
-                    vy = sj * tw[j, 0] + cj * tw[j, 1]
-                    spj = math.hypot(vx, vy)
-                    ux = vx / spj
-                    uy = vy / spj
-                    cr = fvx * uy - fvy * ux
-                    if abs(cr) < 1e-12:
-                        continue
-                    tau = e0 / cr
-                    # foot point moves along the visit by -τ (v_f · u)
-                    tg2 = tg - tau * (fvx * ux + fvy * uy) / spj
-                if tau < -1e-11 * (1.0 + Tub):
-                    continue
-                if tau < 0.0:
-                    tau = 0.0
-                if tg2 < -1e-9 or tg2 > seg_d[q] + 1e-9 * (1.0 + seg_d[q]):
-                    continue
-                tg2 = min(max(tg2, 0.0), seg_d[q])
-                T = seg_t0[q] + tau + tg2
-                if T > Tub * (1.0 + 1e-9) + 1e-12:
-                    continue
-                for r2 in range(q + 1):
-                    word[r2] = seg_u[r2]
-                    durs[r2] = seg_d[r2]
-                durs[free] = tau
-                durs[q] = tg2
-                ncand, T2 = _add_candidate(
-                    cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
-                )
-                counters[2] += 1
-                if T2 < Tub:
-                    Tub = T2 * (1.0 + 1e-9) + 1e-12
+            if status != 1 or ev + 1 >= maxev or t2 > Tub or n2 >= nmax or nst >= SMAX:
+                continue
+            ev_t2 = sing_idx[0]
+            for q in range(nsing):
+                if abs(_wrap(sing_th[q] - th2)) < 1e-8:
+                    ev_t2 = sing_idx[q]
+            S_f[nst, 0] = x2
+            S_f[nst, 1] = y2
+            S_f[nst, 2] = th2
+            S_f[nst, 3] = t2
+            S_f[nst, 4] = fvx1
+            S_f[nst, 5] = fvy1
+            S_i[nst, 0] = u2
+            S_i[nst, 1] = n2
+            S_i[nst, 2] = free1
+            S_i[nst, 3] = ev + 1
+            S_i[nst, 4] = ev_t2
+            for q in range(n2):
+                S_su[nst, q] = seg_u[q]
+                S_sf[nst, q, 0] = seg_x[q]
+                S_sf[nst, q, 1] = seg_y[q]
+                S_sf[nst, q, 2] = seg_th[q]
+                S_sf[nst, q, 3] = seg_t0[q]
+                S_sf[nst, q, 4] = seg_d[q]
+            nst += 1
     return ncand, Tub
 
 
@@ -1453,26 +1743,38 @@ def search(
             arcs_j[na] = j
             na += 1
     counters[4] = na
-    # singular multipliers
+    # singular multipliers: a first pass with the free arc at the first encounter only
+    # (cheap; usually finds the optimum and lowers the bound), then the full depth
     pts = np.empty(16)
-    for q in range(na):
-        i = arcs_i[q]
-        j = arcs_j[q]
-        for cl in range(classes.shape[0]):
-            sigma = classes[cl]
-            npt = _singular_points(arcs_b[q], arcs_lo[q], arcs_hi[q], i, tw, sigma, pts)
-            for r in range(npt):
-                psi = pts[r]
-                cp = math.cos(psi)
-                sp = math.sin(psi)
-                k1 = cp * arcs_b[q, 0, 0] + sp * arcs_b[q, 1, 0]
-                k2 = cp * arcs_b[q, 0, 1] + sp * arcs_b[q, 1, 1]
-                c = cp * arcs_b[q, 0, 2] + sp * arcs_b[q, 1, 2]
-                H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
-                ncand, Tub = _singular_family(
-                    k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth,
-                    rg[j, 0], rg[j, 1], Tub, maxev, cw, cd, cn, cmu, cT, cfam, ncand, counters,
-                )  # fmt: skip
+    SMAX = 512
+    S_f = np.empty((SMAX, 6))
+    S_i = np.empty((SMAX, 5), np.int64)
+    S_su = np.empty((SMAX, MAXSEG + 4), np.int64)
+    S_sf = np.empty((SMAX, MAXSEG + 4, 5))
+    for depth in (1, maxev):
+        if depth <= 1 and maxev <= 1 and depth != maxev:
+            continue
+        for q in range(na):
+            i = arcs_i[q]
+            j = arcs_j[q]
+            for cl in range(classes.shape[0]):
+                sigma = classes[cl]
+                npt = _singular_points(arcs_b[q], arcs_lo[q], arcs_hi[q], i, tw, sigma, pts)
+                for r in range(npt):
+                    psi = pts[r]
+                    cp = math.cos(psi)
+                    sp = math.sin(psi)
+                    k1 = cp * arcs_b[q, 0, 0] + sp * arcs_b[q, 1, 0]
+                    k2 = cp * arcs_b[q, 0, 1] + sp * arcs_b[q, 1, 1]
+                    c = cp * arcs_b[q, 0, 2] + sp * arcs_b[q, 1, 2]
+                    H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
+                    ncand, Tub = _singular_family(
+                        k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth,
+                        rg[j, 0], rg[j, 1], Tub, depth, cw, cd, cn, cmu, cT, cfam, ncand,
+                        counters, S_f, S_i, S_su, S_sf,
+                    )  # fmt: skip
+        if maxev <= 1:
+            break
     if do_regular:
         POOL = 2048
         P_psi = np.empty(POOL)

@@ -119,8 +119,8 @@ _METHODS = ("auto", "analytic", "pmp")
 _TWO_PI = 2.0 * math.pi
 #: Default options of the generic search (see the module docstring).
 DEFAULTS: dict[str, Any] = {
-    "dpsi": 0.01,
-    "maxdepth": 12,
+    "dpsi": 0.1,
+    "maxdepth": 3,
     "max_events": 4,
     "max_revolutions": 3,
     "certify_tol": 1e-8,
