@@ -46,8 +46,12 @@ from numba import njit
 TWO_PI = 2.0 * math.pi
 INF = math.inf
 
-#: Hamiltonian values within this of ``H`` count as tied (μ is a unit vector).
-TIE_H = 1e-9
+#: Hamiltonian values within this of ``H`` count as tied at a switch (μ is a unit vector;
+#: switch times are exact to rounding, and a looser tolerance mistakes a control that only
+#: touches ``H`` later for one that is tied now).
+TIE_H = 1e-12
+#: Tie tolerance among the rotations at a singular encounter (a structural tie).
+TIE_SING = 1e-9
 #: First/second derivative thresholds of the tie-break rule.
 EPS_D = 1e-10
 #: Largest number of segments of one integrated extremal.
@@ -549,7 +553,7 @@ def _arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
 # ---------------------------------------------------------------------------------------
 @njit(cache=True)
 def _sample(
-    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax,
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, out_e, out_t0, out_def, out_h, out_k,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Integrate the extremal of ``μ(ψ)`` and record the visits of ``j``.
@@ -569,7 +573,7 @@ def _sample(
     dummy = np.zeros(1)
     u0 = _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
-        k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tmax, MAXSEG,
+        k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tmax, nmax,
         0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
     )  # fmt: skip
     nv = 0
@@ -773,7 +777,7 @@ def _fold(
 
 @njit(cache=True)
 def _scan_arc(
-    basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth,
+    basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth, nmax,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k,
     SA, SB, SD,
 ):  # pragma: no cover - compiled  # fmt: skip
@@ -804,7 +808,7 @@ def _scan_arc(
         psi = lo + span * s / (ns - 1)
         P_psi[s] = psi
         P_nv[s] = _sample(
-            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
         )  # fmt: skip
@@ -876,7 +880,7 @@ def _scan_arc(
             npool += 1
             P_psi[s] = mid
             P_nv[s] = _sample(
-                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
             )  # fmt: skip
@@ -969,7 +973,7 @@ def _scan_arc(
         P_psi[sr] = hi_
         for s2 in (sl, sr):
             P_nv[s2] = _sample(
-                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint,
+                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
             )  # fmt: skip
@@ -1161,7 +1165,7 @@ def _free_visits(
 
 @njit(cache=True)
 def _singular_family(
-    k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth, rgx, rgy, Tub, maxev,
+    k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth, rgx, rgy, Tub, maxev, nseg_max,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, S_f, S_i, S_su, S_sf,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Extremals of a singular multiplier (``|k| σ = H``), branching at singular encounters.
@@ -1205,6 +1209,8 @@ def _singular_family(
     word = np.empty(NS, np.int64)
     durs = np.empty(NS)
     nmax = NS - 2
+    if nseg_max < nmax:
+        nmax = nseg_max
     # ---- root: from the start to the first encounter
     n = 0
     x = 0.0
@@ -1277,7 +1283,7 @@ def _singular_family(
         sth = math.sin(th)
         nt = 0
         for r in range(m):
-            if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_H * 10:
+            if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_SING:
                 tied[nt] = r
                 nt += 1
         # the goal on this singular line: the path ends on the free arc
@@ -1694,7 +1700,7 @@ def _margin(tw, cb, rot, word, dur, n, mu):  # pragma: no cover - compiled
 @njit(cache=True)
 def search(
     tw, cb, rot, speed, classes, gx, gy, gth, Tub, dpsi, maxdepth, maxev, maxrev, do_regular,
-    cw, cd, cn, cmu, cT, cfam, counters,
+    nseg_max, cw, cd, cn, cmu, cT, cfam, counters,
 ):  # pragma: no cover - compiled  # fmt: skip
     """All candidate extremals from the identity to ``g = (gx, gy, gth)`` up to time ``Tub``.
 
@@ -1770,8 +1776,8 @@ def search(
                     H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
                     ncand, Tub = _singular_family(
                         k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth,
-                        rg[j, 0], rg[j, 1], Tub, depth, cw, cd, cn, cmu, cT, cfam, ncand,
-                        counters, S_f, S_i, S_su, S_sf,
+                        rg[j, 0], rg[j, 1], Tub, depth, nseg_max, cw, cd, cn, cmu, cT, cfam,
+                        ncand, counters, S_f, S_i, S_su, S_sf,
                     )  # fmt: skip
         if maxev <= 1:
             break
@@ -1792,7 +1798,8 @@ def search(
             j = arcs_j[q]
             ncand, Tub = _scan_arc(
                 arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, cb, rot, skip0, gx, gy, gth,
-                rg[j, 0], rg[j, 1], Tub, dpsi, maxdepth, cw, cd, cn, cmu, cT, cfam, ncand,
+                rg[j, 0], rg[j, 1], Tub, dpsi, maxdepth, min(nseg_max, MAXSEG), cw, cd, cn,
+                cmu, cT, cfam, ncand,
                 counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k, SA, SB, SD,
             )  # fmt: skip
     return ncand, Tub

@@ -123,6 +123,7 @@ DEFAULTS: dict[str, Any] = {
     "maxdepth": 3,
     "max_events": 4,
     "max_revolutions": 3,
+    "max_segments": 12,
     "certify_tol": 1e-8,
 }
 
@@ -304,7 +305,7 @@ def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
     opts.update(options)
     for key in ("dpsi", "certify_tol"):
         _validate.positive(opts[key], key)
-    for key in ("maxdepth", "max_events", "max_revolutions"):
+    for key in ("maxdepth", "max_events", "max_revolutions", "max_segments"):
         v = opts[key]
         if not isinstance(v, int | np.integer) or v < 0:
             raise DomainError(f"{key} must be an integer >= 0, got {v!r}")
@@ -683,13 +684,16 @@ def _pmp(
             uses = any(c.name not in system.names for c in rel[1].controls)
             if uses and (best is None or T_rel < best[0] * (1 - 1e-9) - 1e-12):
                 names = ", ".join(f"({v[0]:g}, {v[1]:g})" for v in virtual)
-                raise NoMinimizerError(
+                err = NoMinimizerError(
                     f"no shortest path exists from {st.tolist()} to {gl.tolist()} for "
                     f"{system.name!r}: the infimum {T_rel:.12g} is reached only by chattering "
                     f"between rotations whose average translation {names} is not a control "
                     "(a singular arc of the relaxed problem, references §2.6); paths of the "
                     "system approach it but never attain it"
                 )
+                err.infimum = T_rel  # type: ignore[attr-defined]
+                err.relaxed_path = rel[1]  # type: ignore[attr-defined]
+                raise err
     if best is None:
         raise SearchFailedError(
             f"no certified path from {st.tolist()} to {gl.tolist()} found for {system.name!r} "
@@ -729,7 +733,8 @@ def _search(
         ncand, _Tfin = K.search(
             nm.tw, nm.cb, nm.rot, nm.speed, nm.classes, gx, gy, gth, Tub,
             float(opts["dpsi"]), int(opts["maxdepth"]), int(opts["max_events"]),
-            int(opts["max_revolutions"]), True, cw, cd, cn, cmu, cT, cfam, counters,
+            int(opts["max_revolutions"]), True, int(opts["max_segments"]), cw, cd, cn, cmu, cT,
+            cfam, counters,
         )  # fmt: skip
         if ncand:
             got = _pick(system, nm, st, g, cw, cd, cn, cmu, cT, cfam, int(ncand), tol, K)
@@ -741,7 +746,7 @@ def _search(
                         "time_bound": float(Tub * nm.tscale),
                         "dpsi": float(opts["dpsi"]),
                         "maxdepth": int(opts["maxdepth"]),
-                        "max_segments": int(K.MAXSEG),
+                        "max_segments": int(min(opts["max_segments"], K.MAXSEG)),
                         "max_events": int(opts["max_events"]),
                         "max_revolutions": int(opts["max_revolutions"]),
                         "arcs": int(counters[4]),
