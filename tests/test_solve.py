@@ -11,10 +11,10 @@ import math
 
 import numpy as np
 import pytest
-from oracles import diff_drive as dd
 
 from ksynth import Control, System, errors, se2, systems
 from ksynth.solve import closed_form_of, path_command, shortest_path, shortest_paths
+from oracles import diff_drive as dd
 
 RTOL = 1e-8
 
