@@ -804,6 +804,12 @@ def _scan_arc(
     if ns > POOL // 2:
         ns = POOL // 2
     Tint = Tub * (1.0 + 1e-6) + 1e-9
+    # the ends of an arc are ties of the start (or goal) control with a neighbour: their
+    # extremals belong to the neighbouring arc, so sample just inside
+    eps = 1e-9 * (1.0 + abs(lo) + abs(hi))
+    if span > 4.0 * eps:
+        lo = lo + eps
+        span = span - 2.0 * eps
     for s in range(ns):
         psi = lo + span * s / (ns - 1)
         P_psi[s] = psi
