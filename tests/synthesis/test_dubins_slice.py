@@ -161,7 +161,7 @@ def test_multipliers_give_the_value_gradient(slice0):
 
 
 def test_bad_input():
-    from ksynth.errors import ControlSetError, DomainError, NonFiniteError
+    from ksynth.errors import DimensionMismatchError, DomainError, NonFiniteError
 
     with pytest.raises(NonFiniteError, match="theta"):
         synthesis(systems.dubins(), np.nan)
@@ -169,5 +169,5 @@ def test_bad_input():
         synthesis(systems.dubins(), 0.0, extent=(1, -1, 0, 1))
     with pytest.raises(DomainError, match="resolution"):
         synthesis(systems.dubins(), 0.0, resolution=1)
-    with pytest.raises(ControlSetError):
-        synthesis(systems.omnidirectional(), 0.0, resolution=5)
+    with pytest.raises(DimensionMismatchError, match="planar"):
+        synthesis(systems.airplane(), 0.0, resolution=5)

@@ -410,7 +410,8 @@ def newton_cut(
     for _ in range(iterations):
         lens = lengths(q)
         la, lb = lens[rows, wa], lens[rows, wb]
-        f = la - lb
+        with np.errstate(invalid="ignore"):  # inf - inf: a word not found there
+            f = la - lb
         ok = np.isfinite(f) & (np.abs(f) <= 1e-12 * (1 + np.abs(la)))
         if ok.all():
             break
@@ -449,7 +450,8 @@ def densify_cut(
     lens = lengths(q)
     rows = np.arange(n - 1)
     pair = np.minimum(lens[rows, wa], lens[rows, wb])
-    ok &= lens.min(axis=1) >= pair - 10 * TIE_RTOL * (1 + pair)
+    with np.errstate(invalid="ignore"):
+        ok &= np.isfinite(pair) & (lens.min(axis=1) >= pair - 10 * TIE_RTOL * (1 + pair))
     # keep a traced point only if it lies between its neighbours
     ok &= np.linalg.norm(q - p, axis=1) < np.linalg.norm(gap, axis=1)
     out = [points[:1]]

@@ -18,10 +18,10 @@ from numpy.typing import NDArray
 
 from .. import _validate
 from ..controls import System
-from ..errors import DomainError, ShapeError
+from ..errors import ControlSetError, DimensionMismatchError, DomainError, ShapeError
 from ..path import Path
 from . import curves as _curves
-from .oracle import ClosedForm, multipliers
+from .oracle import ClosedForm, Oracle, multipliers
 from .regions import Region, mask_polygons
 
 Array = NDArray[np.float64]
@@ -108,9 +108,21 @@ class SynthesisMap:
 
     def path(self, j: int, i: int) -> Path:
         """The optimal path from node ``(j, i)`` to the goal."""
-        oracle = ClosedForm.for_system(self.system)
         start = np.array([self.x[i], self.y[j], self.theta])
-        return oracle.path(start, int(self.word[j, i]), self.segments[j, i])
+        w = int(self.word[j, i])
+        try:
+            oracle = ClosedForm.for_system(self.system)
+        except ControlSetError:  # a map by continuation: words of control names
+            from ..path import parse_word
+
+            names = parse_word(self.system, self.words[w]) if self.words[w] != "∅" else ()
+            segs = self.segments[j, i, : len(names)]
+            return Path(
+                self.system,
+                start,
+                [(n, float(t)) for n, t in zip(names, segs, strict=True) if t > 0],
+            )
+        return oracle.path(start, w, self.segments[j, i])
 
     def __repr__(self) -> str:
         kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
@@ -206,31 +218,52 @@ def synthesis(
     >>> sorted({c.kind for c in m.curves})
     ['cut', 'degenerate', 'jump']
     """
+    if not isinstance(system, System) or system.dim != 2:
+        raise DimensionMismatchError(
+            f"synthesis maps orientation slices of planar systems; got {getattr(system, 'name', system)!r}"
+        )
     th = float(_validate.finite(theta, "theta"))
     x, y = _grid(extent, resolution)
     report = progress or (lambda f, m: None)
-    oracle = ClosedForm.for_system(system)
     xx, yy = np.meshgrid(x, y)
     starts = np.stack([xx, yy, np.full_like(xx, th)], axis=-1)
-    lens, segs = oracle.lengths_segments(starts)  # (ny, nx, W), (ny, nx, W, K)
-    report(0.3, "word lengths")
-    best = lens.min(axis=-1)
-    tied = _curves.tied(lens)
-    word = np.argmax(tied, axis=-1).astype(np.int16)
-    bits = (tied.astype(np.uint64) << np.arange(tied.shape[-1], dtype=np.uint64)).sum(
-        axis=-1, dtype=np.uint64
-    )
-    codes, tie_flat = np.unique(bits, return_inverse=True)
-    tie: NDArray[np.int32] = tie_flat.reshape(best.shape).astype(np.int32)
-    class_masks = [((int(cd) >> np.arange(len(oracle.words))) & 1).astype(bool) for cd in codes]
-    tie_classes = tuple(frozenset(np.array(oracle.words)[m].tolist()) for m in class_masks)
-    rep_segs = np.take_along_axis(segs, word[..., None, None].astype(np.intp), axis=-2)[..., 0, :]
+    oracle: Oracle
+    closed: ClosedForm | None
+    try:
+        closed = ClosedForm.for_system(system)
+    except ControlSetError:
+        closed = None
+    if closed is not None:
+        oracle = closed
+        lens, segs = closed.lengths_segments(starts)  # (ny, nx, W), (ny, nx, W, K)
+        report(0.3, "word lengths")
+        best = lens.min(axis=-1)
+        tied = _curves.tied(lens)
+        word = np.argmax(tied, axis=-1).astype(np.int16)
+        rep_segs = np.take_along_axis(segs, word[..., None, None].astype(np.intp), axis=-2)[
+            ..., 0, :
+        ]
+        tie, class_masks = _tie_classes(tied)
+        flat_idx, flat_dur = oracle.slots(
+            word.reshape(-1).astype(np.intp), rep_segs.reshape(-1, rep_segs.shape[-1])
+        )
+        mu, _ = multipliers(system, starts.reshape(-1, 3), flat_idx, flat_dur)
+        mu = mu.reshape((*best.shape, 3))
+    else:
+        from .continuation import ContinuationOracle, continuation_labels
 
-    flat_idx, flat_dur = oracle.slots(
-        word.reshape(-1).astype(np.intp), rep_segs.reshape(-1, rep_segs.shape[-1])
-    )
-    mu, _ = multipliers(system, starts.reshape(-1, 3), flat_idx, flat_dur)
-    mu = mu.reshape((*best.shape, 3))
+        solved = continuation_labels(system, th, x, y, progress=report)
+        oracle = ContinuationOracle(system, th, x, y, solved)
+        word = solved.word.astype(np.int16)
+        best = solved.length
+        rep_segs = solved.dur
+        tied = np.zeros((*best.shape, len(oracle.words)), dtype=bool)
+        for j in range(len(y)):
+            for i in range(len(x)):
+                tied[j, i, list(solved.ties[j][i])] = True
+        tie, class_masks = _tie_classes(tied)
+        mu = _world_multipliers(solved.mu, xx, yy, th)
+    tie_classes = tuple(frozenset(np.array(oracle.words)[m].tolist()) for m in class_masks)
     report(0.5, "multipliers")
 
     dx, dy = x[1] - x[0], y[1] - y[0]
@@ -264,7 +297,35 @@ def synthesis(
     )
 
 
-def _slice_functions(oracle: ClosedForm, theta: float) -> tuple[_curves.Lengths, _curves.WordK]:
+def _tie_classes(tied: NDArray[np.bool_]) -> tuple[NDArray[np.int32], list[NDArray[np.bool_]]]:
+    """Tie-class index per node and the word mask of each class, from ``tied (ny, nx, W)``."""
+    w = tied.shape[-1]
+    if w <= 64:  # pack each node's tie set into one integer
+        bits = (tied.astype(np.uint64) << np.arange(w, dtype=np.uint64)).sum(
+            axis=-1, dtype=np.uint64
+        )
+        codes, inverse = np.unique(bits, return_inverse=True)
+        masks = [((int(cd) >> np.arange(w)) & 1).astype(bool) for cd in codes]
+    else:
+        classes, inverse = np.unique(tied.reshape(-1, w), axis=0, return_inverse=True)
+        masks = [c.astype(bool) for c in classes]
+    return inverse.reshape(tied.shape[:-1]).astype(np.int32), masks
+
+
+def _world_multipliers(mu_id: Array, xx: Array, yy: Array, theta: float) -> Array:
+    """Multipliers of paths from the starts ``(x, y, θ)`` given in their start frames.
+
+    ``k_world = R(θ) k``; ``λ3`` at the start is the start-frame ``c``, and
+    ``λ3 = k × p + c`` (references §2.1), so ``c_world = c - k_world × p``.
+    """
+    ct, st = np.cos(theta), np.sin(theta)
+    k1 = ct * mu_id[..., 0] - st * mu_id[..., 1]
+    k2 = st * mu_id[..., 0] + ct * mu_id[..., 1]
+    c = mu_id[..., 2] - (k1 * yy - k2 * xx)
+    return np.stack([k1, k2, c], axis=-1)
+
+
+def _slice_functions(oracle: Oracle, theta: float) -> tuple[_curves.Lengths, _curves.WordK]:
     """Word lengths and word multipliers ``k`` at start positions ``(n, 2)`` on the slice."""
 
     def starts(p: Array) -> Array:
@@ -284,7 +345,7 @@ def _slice_functions(oracle: ClosedForm, theta: float) -> tuple[_curves.Lengths,
 
 
 def _find_curves(
-    oracle: ClosedForm,
+    oracle: Oracle,
     theta: float,
     x: Array,
     y: Array,

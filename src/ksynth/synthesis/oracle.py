@@ -12,8 +12,10 @@ boundaries all come from the same exact numbers.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from types import ModuleType
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +45,42 @@ def reduced(idx: NDArray[np.intp], dur: Array) -> list[tuple[int, float]]:
             out[-1] = (c, out[-1][1] + t)
         else:
             out.append((c, t))
+    return out
+
+
+class Oracle(Protocol):
+    """What the map and the curve locator need from a source of word lengths on a slice."""
+
+    @property
+    def system(self) -> System: ...
+    @property
+    def words(self) -> tuple[str, ...]: ...
+    def lengths(self, starts: Array) -> Array: ...
+    def lengths_segments(self, starts: Array) -> tuple[Array, Array]: ...
+    def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]: ...
+    def same_path(
+        self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
+    ) -> NDArray[np.bool_]: ...
+    def path(self, start: Array, word: int, segments: Array) -> Path: ...
+
+
+def same_paths(
+    slots: Callable[[NDArray[np.intp], Array], tuple[NDArray[np.intp], Array]],
+    wa: NDArray[np.intp],
+    sa: Array,
+    wb: NDArray[np.intp],
+    sb: Array,
+) -> NDArray[np.bool_]:
+    """Whether words ``wa (n,)`` with segments ``sa (n, K)`` and ``wb``, ``sb`` are the same
+    paths once vanishing segments are dropped (see :data:`SAME_PATH_TOL`)."""
+    ia, da = slots(wa, sa)
+    ib, db = slots(wb, sb)
+    out = np.zeros(len(wa), dtype=bool)
+    for r in range(len(wa)):
+        a, b = reduced(ia[r], da[r]), reduced(ib[r], db[r])
+        out[r] = len(a) == len(b) and all(
+            x[0] == y[0] and abs(x[1] - y[1]) <= SAME_PATH_TOL for x, y in zip(a, b, strict=True)
+        )
     return out
 
 
@@ -176,18 +214,8 @@ class ClosedForm:
     def same_path(
         self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
     ) -> NDArray[np.bool_]:
-        """Whether words ``wa (n,)`` with segments ``sa (n, K)`` and ``wb``, ``sb`` are the
-        same paths once vanishing segments are dropped (see :data:`SAME_PATH_TOL`)."""
-        ia, da = self.slots(wa, sa)
-        ib, db = self.slots(wb, sb)
-        out = np.zeros(len(wa), dtype=bool)
-        for r in range(len(wa)):
-            a, b = reduced(ia[r], da[r]), reduced(ib[r], db[r])
-            out[r] = len(a) == len(b) and all(
-                x[0] == y[0] and abs(x[1] - y[1]) <= SAME_PATH_TOL
-                for x, y in zip(a, b, strict=True)
-            )
-        return out
+        """See :func:`same_paths`."""
+        return same_paths(self.slots, wa, sa, wb, sb)
 
     def path(self, start: Array, word: int, segments: Array) -> Path:
         return Path(self.system, start, self.controls(word, segments))

@@ -1,0 +1,469 @@
+"""Synthesis by continuation, for systems without a closed form (references §2.9, §7 item 25).
+
+The seed paper's claim that nearby configurations of one region have similar multipliers,
+made precise: fix a word and solve the square Lagrange system ``end(t) = goal``,
+``A(t) μ = 1`` (references §3.2) by Newton's method from a neighbour's ``(t, μ)``; by the
+implicit function theorem the solution moves continuously inside a region. Continuation
+alone cannot see a region's boundary (a continued path can satisfy the PMP certificate
+beyond it while being longer), so every node compares the words of all its neighbours and
+keeps the shortest certified one.
+
+Procedure on a slice (goal at the origin with heading 0, start heading θ fixed):
+
+1. **Seeds**: the generic certified search (:func:`ksynth.solve.shortest_path`) on a
+   coarse lattice of nodes, every ``stride`` nodes.
+2. **Waves**: every unsolved node next to solved ones tries the words of its solved
+   neighbours, each polished from that neighbour's ``(t, μ)`` and checked against the
+   exact maximum condition; the shortest certified candidate wins. A node where no
+   candidate certifies is solved by the full search (the *fallback*).
+3. **Relaxation**: until nothing changes, every node tries the words of all four
+   neighbours again, and switches to a strictly shorter certified candidate.
+4. **Audit**: the full search on a random sample of nodes (``audit`` of them); any node
+   where it finds a shorter path becomes a seed and steps 2–3 run again.
+
+Completeness: regions that contain a seed or an audited node, or touch a region that
+does, are found; a region smaller than the seed lattice and never sampled can be missed.
+The numbers of seeds, fallbacks and audits are reported in ``ContinuationStats``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..controls import System
+from ..errors import KsynthError
+from ..path import Path
+
+Array = NDArray[np.float64]
+
+__all__ = ["ContinuationStats", "Solved", "continuation_labels"]
+
+#: Endpoint and Lagrange residual accepted from Newton's method.
+RESIDUAL_TOL = 1e-9
+#: Maximum condition: ``max_u H_u - H <= MARGIN_TOL``.
+MARGIN_TOL = 1e-8
+#: Relative tolerance of a tie between two candidates' lengths.
+TIE_RTOL = 1e-9
+#: Segments shorter than this are dropped from a node's word (length units of the system).
+DROP = 1e-9
+
+
+@dataclass
+class ContinuationStats:
+    """What the continuation did (also the limits of what it can vouch for)."""
+
+    nodes: int = 0
+    seeds: int = 0
+    fallbacks: int = 0
+    audited: int = 0
+    audit_corrections: int = 0
+    relaxation_passes: int = 0
+    newton_solves: int = 0
+    unsolved: int = 0
+
+
+@dataclass
+class Solved:
+    """Per-node solutions of a slice (internal).
+
+    ``word[j, i]`` indexes ``words`` (tuples of control indices), ``dur[j, i, :n]`` and
+    ``mu[j, i]`` are the polished durations and multiplier (start-at-identity frame),
+    ``length`` the time, ``ties`` the set of word indices tied at the node.
+    """
+
+    words: list[tuple[int, ...]]
+    word: NDArray[np.intp]
+    dur: Array
+    mu: Array
+    length: Array
+    ties: list[list[set[int]]]
+    stats: ContinuationStats = field(default_factory=ContinuationStats)
+
+
+def _inverse_goals(x: Array, y: Array, theta: float) -> Array:
+    """Goals ``q⁻¹`` for starts ``q = (x, y, θ)`` (start moved to the identity)."""
+    c, s = math.cos(theta), math.sin(theta)
+    gx = -(c * x + s * y)
+    gy = -(-s * x + c * y)
+    th = -theta
+    th = math.pi - ((math.pi - th) % (2 * math.pi)) if not (-math.pi < th <= math.pi) else th
+    return np.stack([gx, gy, np.full_like(gx, th)], axis=-1)
+
+
+def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
+    """Drop segments shorter than :data:`DROP` and merge equal neighbours."""
+    ws: list[int] = []
+    ds: list[float] = []
+    for u, t in zip(word, dur.tolist(), strict=False):
+        if t <= DROP:
+            continue
+        if ws and ws[-1] == u:
+            ds[-1] += t
+        else:
+            ws.append(u)
+            ds.append(t)
+    return tuple(ws), np.array(ds)
+
+
+class _Polisher:
+    """Batched Newton + maximum-condition checks through the search kernels."""
+
+    def __init__(self, system: System, kmax: int):
+        tw = np.ascontiguousarray(system.twists)
+        self.tw = tw
+        self.rot = tw[:, 2] != 0
+        ws = np.where(self.rot, tw[:, 2], 1.0)
+        self.cb = np.stack(
+            [np.where(self.rot, -tw[:, 1] / ws, 0.0), np.where(self.rot, tw[:, 0] / ws, 0.0)], -1
+        )
+        self.kmax = kmax
+        self.system = system
+
+    def run(
+        self, words: list[tuple[int, ...]], dur: Array, mu: Array, goals: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_]]:
+        """Polish each ``(word, dur, mu)`` towards its goal; return ``dur, mu, ok``."""
+        from ._continuation_kernels import polish_batch
+
+        p = len(words)
+        wa = np.full((p, self.kmax), 0, dtype=np.int64)
+        nseg = np.zeros(p, dtype=np.int64)
+        for r, w in enumerate(words):
+            wa[r, : len(w)] = w
+            nseg[r] = len(w)
+        d = np.ascontiguousarray(dur, dtype=np.float64).copy()
+        m = np.ascontiguousarray(mu, dtype=np.float64).copy()
+        res = np.empty(p)
+        margin = np.empty(p)
+        lag = np.empty(p)
+        polish_batch(self.tw, self.cb, self.rot, wa, nseg, d, m, np.ascontiguousarray(goals),
+                     40, res, margin, lag)  # fmt: skip
+        scale = 1.0 + np.abs(goals[:, :2]).max(axis=1)
+        ok = (res <= RESIDUAL_TOL * scale) & np.all(d >= 0, axis=1)
+        full = nseg >= 3
+        ok &= ~full | ((margin <= MARGIN_TOL) & (lag <= 1e-7))
+        # one or two segments: the multiplier is a family; certify exactly
+        for q in np.flatnonzero(ok & ~full & (nseg > 0)).tolist():
+            ok[q] = self._certify_short(words[q], d[q, : nseg[q]], goals[q])
+        return d, m, ok
+
+    def _certify_short(self, word: tuple[int, ...], dur: Array, goal: Array) -> bool:
+        from ..pmp import certify
+
+        path = Path(
+            self.system,
+            (0.0, 0.0, 0.0),
+            [(self.system.controls[u], float(t)) for u, t in zip(word, dur, strict=True)],
+        )
+        try:
+            return bool(certify(path, tol=MARGIN_TOL).ok)
+        except KsynthError:  # pragma: no cover - defensive
+            return False
+
+
+def continuation_labels(
+    system: System,
+    theta: float,
+    x: Array,
+    y: Array,
+    *,
+    stride: int | None = None,
+    audit: int = 64,
+    seed: int = 0,
+    progress: Callable[[float, str], None] | None = None,
+    search_options: dict[str, object] | None = None,
+) -> Solved:
+    """Optimal words, lengths and multipliers on the slice grid by continuation.
+
+    Parameters
+    ----------
+    system : System
+    theta : float
+        Start heading of the slice; the goal is ``(0, 0, 0)``.
+    x, y : ndarray
+        Node coordinates.
+    stride : int, optional
+        Seed lattice spacing in nodes (default: about 12 seeds per axis).
+    audit : int
+        Nodes checked by the full search after the continuation.
+    seed : int
+        Random seed of the audit sample.
+    progress : callable, optional
+        ``progress(fraction, message)``.
+    search_options : dict, optional
+        Options of :func:`ksynth.solve.shortest_path` for seeds, fallbacks and audits.
+
+    Returns
+    -------
+    Solved
+    """
+    from ..solve import shortest_path
+
+    report = progress or (lambda f, m: None)
+    opts = dict(search_options or {})
+    ny, nx = len(y), len(x)
+    xx, yy = np.meshgrid(x, y)
+    goals = _inverse_goals(xx, yy, theta)  # (ny, nx, 3): start at identity, goal q⁻¹
+    stats = ContinuationStats(nodes=nx * ny)
+    words: list[tuple[int, ...]] = []
+    index: dict[tuple[int, ...], int] = {}
+    kmax = 8
+    word = np.full((ny, nx), -1, dtype=np.intp)
+    dur = np.zeros((ny, nx, kmax))
+    mu = np.full((ny, nx, 3), np.nan)
+    length = np.full((ny, nx), np.inf)
+    ties: list[list[set[int]]] = [[set() for _ in range(nx)] for _ in range(ny)]
+    polisher = _Polisher(system, kmax)
+
+    def word_id(w: tuple[int, ...]) -> int:
+        if w not in index:
+            index[w] = len(words)
+            words.append(w)
+        return index[w]
+
+    def full_search(j: int, i: int) -> tuple[tuple[int, ...], Array, Array, float] | None:
+        start = np.array([x[i], y[j], theta])
+        try:
+            p = shortest_path(system, start, (0.0, 0.0, 0.0), method="pmp", **opts)  # type: ignore[arg-type]
+        except KsynthError:
+            return None
+        w = tuple(system.index(c) for c in p.controls)
+        wr, dr = _reduce(w, p.durations)
+        if len(wr) > kmax:
+            return None
+        cert = p.certificate()
+        # the multiplier in the start-at-identity frame: k rotated, c = λ3 at the start
+        k = np.asarray(cert.k, dtype=float)
+        c, s = math.cos(theta), math.sin(theta)
+        k_id = np.array([c * k[0] + s * k[1], -s * k[0] + c * k[1]])
+        lam3 = float(k[0] * start[1] - k[1] * start[0] + cert.c)
+        return wr, dr, np.array([k_id[0], k_id[1], lam3]), float(dr.sum())
+
+    def set_node(j: int, i: int, w: tuple[int, ...], d: Array, m: Array, tie: set[int]) -> None:
+        wid = word_id(w)
+        word[j, i] = wid
+        dur[j, i] = 0.0
+        dur[j, i, : len(w)] = d
+        mu[j, i] = m
+        length[j, i] = float(d.sum())
+        ties[j][i] = tie | {wid}
+
+    def seed_at(j: int, i: int) -> bool:
+        got = full_search(j, i)
+        if got is None:
+            return False
+        w, d, m, _ = got
+        set_node(j, i, w, d, m, set())
+        return True
+
+    st = stride or max(2, round(max(nx, ny) / 12))
+    for j in range(0, ny, st):
+        for i in range(0, nx, st):
+            stats.seeds += seed_at(j, i)
+    report(0.2, "seeds")
+
+    nbrs = ((0, -1), (0, 1), (-1, 0), (1, 0))
+
+    def candidates(
+        nodes: list[tuple[int, int]],
+    ) -> tuple[list[tuple[int, int]], list[tuple[int, ...]], Array, Array, Array]:
+        owner, cw, cd, cm, cg = [], [], [], [], []
+        for j, i in nodes:
+            seen: set[int] = set()
+            for dj, di in nbrs:
+                jj, ii = j + dj, i + di
+                if 0 <= jj < ny and 0 <= ii < nx and word[jj, ii] >= 0 and word[jj, ii] not in seen:
+                    wid = int(word[jj, ii])
+                    seen.add(wid)
+                    owner.append((j, i))
+                    cw.append(words[wid])
+                    cd.append(dur[jj, ii])
+                    cm.append(mu[jj, ii])
+                    cg.append(goals[j, i])
+        if not owner:
+            return [], [], np.zeros((0, kmax)), np.zeros((0, 3)), np.zeros((0, 3))
+        return owner, cw, np.array(cd), np.array(cm), np.array(cg)
+
+    def solve_nodes(nodes: list[tuple[int, int]], improve_only: bool) -> int:
+        owner, cw, cd, cm, cg = candidates(nodes)
+        if not owner:
+            return 0
+        d, m, ok = polisher.run(cw, cd, cm, cg)
+        stats.newton_solves += len(owner)
+        best: dict[tuple[int, int], list[tuple[float, tuple[int, ...], Array, Array]]] = {}
+        for r, node in enumerate(owner):
+            if ok[r]:
+                wr, dr = _reduce(cw[r], d[r, : len(cw[r])])
+                best.setdefault(node, []).append((float(dr.sum()), wr, dr, m[r]))
+        changed = 0
+        for node in nodes:
+            j, i = node
+            cands = best.get(node)
+            if not cands:
+                if not improve_only and word[j, i] < 0:
+                    stats.fallbacks += 1
+                    got = full_search(j, i)
+                    if got is not None:
+                        set_node(j, i, got[0], got[1], got[2], set())
+                        changed += 1
+                continue
+            cands.sort(key=lambda c: c[0])
+            top = cands[0][0]
+            tie = {word_id(c[1]) for c in cands if c[0] <= top + TIE_RTOL * (1 + top)}
+            if improve_only and not top < length[j, i] - TIE_RTOL * (1 + top):
+                if word[j, i] >= 0 and abs(top - length[j, i]) <= TIE_RTOL * (1 + top):
+                    ties[j][i] |= tie
+                continue
+            set_node(j, i, cands[0][1], cands[0][2], cands[0][3], tie)
+            changed += 1
+        return changed
+
+    def waves() -> None:
+        while True:
+            solved = word >= 0
+            near = np.zeros_like(solved)
+            near[:, 1:] |= solved[:, :-1]
+            near[:, :-1] |= solved[:, 1:]
+            near[1:, :] |= solved[:-1, :]
+            near[:-1, :] |= solved[1:, :]
+            front = list(zip(*np.nonzero(near & ~solved), strict=True))
+            if not front:
+                return
+            if not solve_nodes([(int(j), int(i)) for j, i in front], improve_only=False):
+                return
+            report(0.2 + 0.5 * float((word >= 0).mean()), "continuation")
+
+    def relax() -> None:
+        every = [(j, i) for j in range(ny) for i in range(nx)]
+        for _ in range(50):
+            stats.relaxation_passes += 1
+            if not solve_nodes(every, improve_only=True):
+                return
+
+    waves()
+    relax()
+    rng = np.random.default_rng(seed)
+    picks = rng.choice(nx * ny, size=min(audit, nx * ny), replace=False)
+    for flat in picks:
+        j, i = divmod(int(flat), nx)
+        stats.audited += 1
+        got = full_search(j, i)
+        if got is not None and got[3] < length[j, i] - 1e-8 * (1 + got[3]):
+            stats.audit_corrections += 1
+            set_node(j, i, got[0], got[1], got[2], set())
+    if stats.audit_corrections:
+        waves()
+        relax()
+    report(0.9, "audit")
+    stats.unsolved = int((word < 0).sum())
+    return Solved(words, word, dur, mu, length, ties, stats)
+
+
+class ContinuationOracle:
+    """Word lengths near a solved slice grid, for locating its switching curves (internal).
+
+    Implements the oracle interface of :class:`~ksynth.synthesis.oracle.ClosedForm`
+    (``words``, ``lengths``, ``lengths_segments``, ``slots``, ``same_path``, ``path``) for a
+    system without a closed form: at a start ``p`` the words solved at the grid nodes
+    around ``p`` (3 × 3) are polished to ``p`` from those nodes' solutions and checked
+    against the maximum condition; words that do not certify, or were not solved nearby,
+    have length ``inf``.
+    """
+
+    def __init__(self, system: System, theta: float, x: Array, y: Array, solved: Solved):
+        from ..path import format_word
+
+        self.system = system
+        self.theta = theta
+        self.x, self.y = x, y
+        self.solved = solved
+        self.table = solved.words
+        self.words = tuple(
+            format_word(system, [system.names[u] for u in w]) or "∅" for w in self.table
+        )
+        self.kmax = solved.dur.shape[-1]
+        self.polisher = _Polisher(system, self.kmax)
+        self.dx = x[1] - x[0]
+        self.dy = y[1] - y[0]
+
+    def _near(self, starts: Array) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """The nearest node of each start; -1 for non-finite starts (nothing is solved)."""
+        fin = np.all(np.isfinite(starts[:, :2]), axis=1)
+        sx = np.where(fin, starts[:, 0], self.x[0])
+        sy = np.where(fin, starts[:, 1], self.y[0])
+        i = np.clip(np.rint((sx - self.x[0]) / self.dx), 0, len(self.x) - 1).astype(np.intp)
+        j = np.clip(np.rint((sy - self.y[0]) / self.dy), 0, len(self.y) - 1).astype(np.intp)
+        return np.where(fin, j, -10), i
+
+    def lengths_segments(self, starts: Array) -> tuple[Array, Array]:
+        s = np.asarray(starts, dtype=float)
+        lead = s.shape[:-1]
+        s = s.reshape(-1, 3)
+        n, w = len(s), len(self.table)
+        lens = np.full((n, w), np.inf)
+        segs = np.zeros((n, w, self.kmax))
+        jn, inn = self._near(s)
+        rows, cw, cd, cm, cg, cwid = [], [], [], [], [], []
+        goals = _inverse_goals(s[:, 0], s[:, 1], self.theta)
+        sol = self.solved
+        ny, nx = sol.word.shape
+        for r in range(n):
+            seen: dict[int, tuple[int, int]] = {}
+            for dj in (0, -1, 1):
+                for di in (0, -1, 1):
+                    jj, ii = int(jn[r]) + dj, int(inn[r]) + di
+                    if 0 <= jj < ny and 0 <= ii < nx:
+                        wid = int(sol.word[jj, ii])
+                        if wid >= 0 and wid not in seen:
+                            seen[wid] = (jj, ii)
+            for wid, (jj, ii) in seen.items():
+                rows.append(r)
+                cwid.append(wid)
+                cw.append(self.table[wid])
+                cd.append(sol.dur[jj, ii])
+                cm.append(sol.mu[jj, ii])
+                cg.append(goals[r])
+        if rows:
+            d, _, ok = self.polisher.run(cw, np.array(cd), np.array(cm), np.array(cg))
+            for q in np.flatnonzero(ok):
+                r, wid = rows[q], cwid[q]
+                k = len(self.table[wid])
+                lens[r, wid] = float(d[q, :k].sum())
+                segs[r, wid, :k] = d[q, :k]
+        return lens.reshape((*lead, w)), segs.reshape((*lead, w, self.kmax))
+
+    def lengths(self, starts: Array) -> Array:
+        return self.lengths_segments(starts)[0]
+
+    def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]:
+        k = segments.shape[-1]
+        table = np.full((len(self.table), k), -1, dtype=np.intp)
+        for wid, w in enumerate(self.table):
+            table[wid, : len(w)] = w
+        idx = table[word]
+        idx = np.where(segments > 0, idx, -1)
+        return idx, np.where(idx >= 0, segments, 0.0)
+
+    def same_path(
+        self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
+    ) -> NDArray[np.bool_]:
+        from .oracle import same_paths
+
+        return same_paths(self.slots, wa, sa, wb, sb)
+
+    def path(self, start: Array, word: int, segments: Array) -> Path:
+        w = self.table[word]
+        return Path(
+            self.system,
+            start,
+            [
+                (self.system.controls[u], float(t))
+                for u, t in zip(w, segments, strict=False)
+                if t > 0
+            ],
+        )

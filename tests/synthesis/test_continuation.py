@@ -1,0 +1,60 @@
+"""Synthesis by continuation: a differential-drive slice against the Balkcom–Mason closed form."""
+
+import numpy as np
+import pytest
+
+from ksynth import se2, synthesis, systems
+from oracles.diff_drive import time as bm_time
+
+dd = systems.differential_drive(spin_rate=1.0)
+
+
+@pytest.fixture(scope="module", params=[0.0, 1.0])
+def dd_map(request):
+    return synthesis(dd, request.param, extent=(-3, 3, -3, 3), resolution=33)
+
+
+def test_every_length_equals_the_closed_form(dd_map):
+    m = dd_map
+    ref = np.array([[bm_time(np.array([x, y, m.theta]), np.zeros(3)) for x in m.x] for y in m.y])
+    np.testing.assert_allclose(m.length, ref, rtol=1e-8, atol=1e-12)
+
+
+def test_paths_reach_the_goal_and_certify(dd_map):
+    m = dd_map
+    rng = np.random.default_rng(0)
+    for j, i in rng.integers(0, len(m.x), size=(25, 2)):
+        p = m.path(j, i)
+        assert p.length == pytest.approx(m.length[j, i], rel=1e-12, abs=1e-12)
+        end = p.end()
+        assert np.abs(end[:2]).max() < 1e-9 and abs(se2.wrap(end[2])) < 1e-9
+        if len(p) >= 3:
+            assert p.certificate(tol=1e-8).ok
+
+
+def test_no_jumps_and_cut_tangents(dd_map):
+    m = dd_map
+    assert not [c for c in m.curves if c.kind == "jump"]  # the diff-drive time is continuous
+    checked = 0
+    for c in m.curves:
+        if c.kind != "cut" or len(c.points) < 5:
+            continue
+        # the tangent from the multipliers (perpendicular to k_a - k_b, references §2.9)
+        # follows the located points
+        d = np.gradient(c.points, axis=0)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        cross = np.abs(c.tangents[:, 0] * d[:, 1] - c.tangents[:, 1] * d[:, 0])
+        assert np.median(cross[1:-1]) < 0.05
+        checked += 1
+    assert checked
+
+
+def test_symmetries_of_the_slice():
+    # θ = 0: mirror y -> -y swaps L and R, so the lengths are symmetric in y
+    m = synthesis(dd, 0.0, extent=(-2, 2, -2, 2), resolution=21)
+    np.testing.assert_allclose(m.length, m.length[::-1, :], rtol=1e-9, atol=1e-12)
+    # reversibility: T(q -> 0) = T(0 -> q) = T(q^-1 -> 0)
+    xx, yy = np.meshgrid(m.x, m.y)
+    inv = se2.inverse(np.stack([xx, yy, 0 * xx], -1))
+    np.testing.assert_allclose(m.length, m.length[::-1, ::-1], rtol=1e-9, atol=1e-12)
+    assert np.allclose(inv[..., :2], -np.stack([xx, yy], -1))
