@@ -8,10 +8,11 @@ Conventions (references §0.1): a planar pose is ``(x, y, θ)`` with θ in radia
 put the goal at the origin with heading 0.
 """
 
-from . import dubins, errors, pmp, reeds_shepp, systems
+from . import dubins, errors, pmp, reeds_shepp, solve, systems
 from .controls import Control, System
 from .geometry import se2, se3
 from .path import Path, PathBatch
+from .solve import shortest_path, shortest_paths
 from .synthesis import SynthesisMap, classify, seed_procedure, synthesis
 
 __version__ = "0.1.0"
@@ -31,6 +32,9 @@ __all__ = [
     "se2",
     "se3",
     "seed_procedure",
+    "shortest_path",
+    "shortest_paths",
+    "solve",
     "synthesis",
     "systems",
 ]
