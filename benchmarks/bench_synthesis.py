@@ -44,6 +44,11 @@ def main() -> None:
     synthesis(rs, 0.0, resolution=51)
     t, m = best_of(lambda: synthesis(rs, 0.0, resolution=401), n=1)
     print(f"Reeds-Shepp 401x401 slice with curves: {t:.2f} s")
+    dd = systems.differential_drive()
+    synthesis(dd, 0.0, extent=(-1, 1, -1, 1), resolution=9)  # compile / load kernels
+    t, m = best_of(lambda: synthesis(dd, 0.0, extent=(-4, 4, -4, 4), resolution=201), n=1)
+    print(f"differential drive 201x201 slice by continuation, with curves: {t:.1f} s "
+          f"(goal <= 60 s); {len(m.regions)} labels, {len(m.curves)} curves")  # fmt: skip
 
 
 if __name__ == "__main__":
