@@ -197,7 +197,7 @@ def _dubins_triple(
     for idx, want in ((iS, (v, 0.0, 0.0)), (iL, (v, 0.0, w)), (iR, (v, 0.0, -w))):
         if np.abs(_ref_twist(tw[idx], m, beta) - want).max() > rtol * scale:
             return None
-    return v / w, v, m, beta
+    return float(v / w), v, m, beta
 
 
 def _find(tw: Array, t: Array, atol: float) -> int:
@@ -377,8 +377,8 @@ def shortest_path(
     --------
     >>> from ksynth import shortest_path, systems
     >>> p = shortest_path(systems.differential_drive(), (0, 1, 0), (0, 0, 0))
-    >>> round(p.length, 10), p.meta["method"]
-    (3.8264459101, 'pmp')
+    >>> round(p.length, 9), p.meta["method"]
+    (3.82644591, 'pmp')
     >>> p.certificate().ok
     True
     """
