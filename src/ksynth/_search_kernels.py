@@ -405,9 +405,25 @@ def _visit(k1, k2, tw, cb, rot, j, sx, sy, sth, sdur, gx, gy, gth, rgx, rgy):  #
 # ---------------------------------------------------------------------------------------
 @njit(cache=True)
 def _add_candidate(
-    cw, cd, cn, cmu, cT, cfam, ncand, word, dur, n, k1, k2, c, H, fam,
+    tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, dur, n, k1, k2, c, H, fam,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """Store a candidate (merging equal neighbours and dropping zero segments)."""
+    """Store a candidate (merging equal neighbours and dropping zero segments).
+
+    Every candidate lowers the time bound of the rest of the search, so it is stored only
+    when it reaches the goal: position within ``1e-8`` of the query's size (goal distance
+    plus path length), heading within ``1e-8`` rad. Returns ``(ncand, T)``, ``T = inf`` for
+    a rejected one.
+    """
+    X = np.empty(n + 1)
+    Y = np.empty(n + 1)
+    TH = np.empty(n + 1)
+    _forward(tw, word, dur, n, X, Y, TH)
+    Tsum = 0.0
+    for q in range(n):
+        Tsum += dur[q]
+    size = math.hypot(gx, gy) + Tsum
+    if max(abs(X[n] - gx), abs(Y[n] - gy)) > 1e-8 * size or abs(_wrap(TH[n] - gth)) > 1e-8:
+        return ncand, INF
     if ncand >= cw.shape[0]:
         # replace the worst candidate when full
         worst = 0
@@ -553,7 +569,7 @@ def _arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
 # ---------------------------------------------------------------------------------------
 @njit(cache=True)
 def _sample(
-    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax,
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, out_e, out_t0, out_def, out_h, out_k,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Integrate the extremal of ``μ(ψ)`` and record the visits of ``j``.
@@ -571,7 +587,7 @@ def _sample(
     if H <= 1e-12 or math.hypot(k1, k2) < 1e-12:
         return 0
     dummy = np.zeros(1)
-    u0 = _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
+    u0 = i if force else _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
         k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tmax, nmax,
         0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
@@ -598,7 +614,7 @@ def _sample(
 
 @njit(cache=True)
 def _visit_at(
-    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Residual of the visit that ends the first ``nseg`` segments at ``μ(ψ)``.
@@ -616,7 +632,7 @@ def _visit_at(
     if H <= 1e-12 or math.hypot(k1, k2) < 1e-12:
         return False, 0.0, 0.0, h, k1, k2, c, H
     dummy = np.zeros(1)
-    u0 = _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
+    u0 = i if force else _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
         k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tbig, nseg,
         0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
@@ -634,7 +650,7 @@ def _visit_at(
 
 @njit(cache=True)
 def _seed(
-    psi, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
+    psi, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
     ncand, counters,
 ):  # pragma: no cover - compiled  # fmt: skip
@@ -643,7 +659,7 @@ def _seed(
     at a structure boundary, or a fold). Stores the polished path when it reaches the goal
     and passes the maximum condition."""
     ok, _e, tg, _h, k1, k2, c, H = _visit_at(
-        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, 4.0 * Tub + 100.0,
+        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, 4.0 * Tub + 100.0, force,
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     counters[5] += 1
@@ -660,8 +676,8 @@ def _seed(
     mu[0] = k1 / H
     mu[1] = k2 / H
     mu[2] = c / H
-    res = _polish(tw, w, d, nseg, mu, gx, gy, gth, 30)
-    if res > 1e-11 * (1.0 + abs(gx) + abs(gy)):
+    _polish(tw, w, d, nseg, mu, gx, gy, gth, 30)
+    if not _endpoint_ok(tw, w, d, nseg, gx, gy, gth):
         return ncand, Tub
     marg, lag = _margin(tw, cb, rot, w, d, nseg, mu)
     if marg > 1e-7 or lag > 1e-7:
@@ -672,7 +688,7 @@ def _seed(
     if T > Tub * (1.0 + 1e-9) + 1e-12:
         return ncand, Tub
     ncand, T2 = _add_candidate(
-        cw, cd, cn, cmu, cT, cfam, ncand, w, d, nseg, mu[0], mu[1], mu[2], 1.0, 0
+        tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, w, d, nseg, mu[0], mu[1], mu[2], 1.0, 0
     )
     counters[2] += 1
     if T2 < Tub:
@@ -682,12 +698,12 @@ def _seed(
 
 @njit(cache=True)
 def _e_at(
-    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
 ):  # pragma: no cover - compiled  # fmt: skip
     """``(ok, e, hash)`` of :func:`_visit_at`."""
     ok, e, _tg, h, _k1, _k2, _c, _H = _visit_at(
-        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, force,
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     return ok, e, h
@@ -709,11 +725,11 @@ def _fold(
     x2 = a + gr * (b - a)
     Tbig = 4.0 * Tub + 100.0
     ok1, e1, h1 = _e_at(
-        x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     ok2, e2, h2 = _e_at(
-        x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     if not (ok1 and ok2) or h1 != hsh or h2 != hsh:
@@ -730,7 +746,7 @@ def _fold(
             f2 = f1
             x1 = b - gr * (b - a)
             okn, en, hn = _e_at(
-                x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+                x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             if not okn or hn != hsh:
@@ -742,7 +758,7 @@ def _fold(
             f1 = f2
             x2 = a + gr * (b - a)
             okn, en, hn = _e_at(
-                x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+                x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             if not okn or hn != hsh:
@@ -768,7 +784,7 @@ def _fold(
     if fm < 1e-6 * (1.0 + abs(gx) + abs(gy)):
         xm = x1 if f1 <= f2 else x2
         ncand, Tub = _seed(
-            xm, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x,
+            xm, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, False, seg_u, seg_x,
             seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand,
             counters,
         )  # fmt: skip
@@ -806,24 +822,39 @@ def _scan_arc(
     Tint = Tub * (1.0 + 1e-6) + 1e-9
     # the ends of an arc are ties of the start (or goal) control with a neighbour: their
     # extremals belong to the neighbouring arc, so sample just inside
+    # extremals belong to the neighbouring arc, so sample just inside; the ends themselves
+    # are sampled with the start control forced to ``i``, to catch a root that sits there
+    P_f = np.zeros(POOL, np.bool_)
     eps = 1e-9 * (1.0 + abs(lo) + abs(hi))
-    if span > 4.0 * eps:
+    ends = span > 4.0 * eps
+    lo0 = lo
+    hi0 = hi
+    if ends:
         lo = lo + eps
         span = span - 2.0 * eps
-    for s in range(ns):
-        psi = lo + span * s / (ns - 1)
+    first = 1 if ends else 0
+    total = ns + 2 * first
+    for s in range(total):
+        if ends and s == 0:
+            psi = lo0
+        elif ends and s == total - 1:
+            psi = hi0
+        else:
+            psi = lo + span * (s - first) / (ns - 1)
+        force_s = ends and (s == 0 or s == total - 1)
         P_psi[s] = psi
+        P_f[s] = force_s
         P_nv[s] = _sample(
-            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, force_s,
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
         )  # fmt: skip
         counters[0] += 1
-    npool = ns
+    npool = total
     scale = 1.0 + abs(gx) + abs(gy)
     # folds: a local minimum of |e| among three samples with one word prefix, where the
     # parabola through them comes near zero, may hide two close roots
-    for s in range(1, ns - 1):
+    for s in range(first + 1, first + ns - 1):
         nv3 = min(P_nv[s - 1], P_nv[s], P_nv[s + 1])
         for q in range(nv3):
             if P_h[s - 1, q] != P_h[s, q] or P_h[s + 1, q] != P_h[s, q]:
@@ -852,10 +883,10 @@ def _scan_arc(
             )  # fmt: skip
     # stack of intervals (a, b, depth)
     nst = 0
-    for s in range(ns - 2, -1, -1):
+    for s in range(total - 2, -1, -1):
         SA[nst] = s
         SB[nst] = s + 1
-        SD[nst] = 0
+        SD[nst] = -1 if (P_f[s] or P_f[s + 1]) else 0
         nst += 1
     nloc = 0
     while nst > 0:
@@ -879,14 +910,14 @@ def _scan_arc(
                 if (P_t0[a, q] if na > nb else P_t0[b, q]) <= Tub:
                     qd = q
         width = P_psi[b] - P_psi[a]
-        if qd >= 0 and dep < maxdepth and npool < POOL - 3 and width > 1e-11:
+        if qd >= 0 and 0 <= dep < maxdepth and npool < POOL - 3 and width > 1e-11:
             # coarse subdivision (separates neighbouring structure changes)
             mid = 0.5 * (P_psi[a] + P_psi[b])
             s = npool
             npool += 1
             P_psi[s] = mid
             P_nv[s] = _sample(
-                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
             )  # fmt: skip
@@ -912,15 +943,31 @@ def _scan_arc(
                 continue
             ea = P_e[a, q]
             eb = P_e[b, q]
-            if ea == 0.0 or eb == 0.0 or (ea < 0.0) != (eb < 0.0):
+            if abs(ea) <= 1e-13 * scale or abs(eb) <= 1e-13 * scale or (ea < 0.0) != (eb < 0.0):
                 ncand, Tub = _refine(
                     P_psi[a], P_psi[b], ea, eb, P_k[a, q], P_h[a, q], basis, i, j, tw, cb, rot,
                     skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0,
                     seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
                 )  # fmt: skip
+        if qd < 0 and dep < 0:
+            # an interval at a forced arc end with one structure: a root may sit on the end
+            for side in range(2):
+                sd = a if side == 0 else b
+                if not P_f[sd]:
+                    continue
+                for q in range(P_nv[sd]):
+                    if P_t0[sd, q] > Tub:
+                        break
+                    if P_def[sd, q] and abs(P_e[sd, q]) <= 1e-9 * scale:
+                        ncand, Tub = _seed(
+                            P_psi[sd], P_k[sd, q], basis, i, j, tw, cb, rot, skip0, gx, gy,
+                            gth, rgx, rgy, Tub, True, seg_u, seg_x, seg_y, seg_th, seg_t0,
+                            seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
+                        )  # fmt: skip
+            continue
         if qd < 0:
             continue
-        if width <= 1e-12 * (1.0 + abs(P_psi[a])) or nloc >= 4 * ns or npool >= POOL - 3:
+        if dep < 0 or width <= 1e-12 * (1.0 + abs(P_psi[a])) or nloc >= 4 * ns or npool >= POOL - 3:
             # a located boundary (or the budget is spent): a root may sit on it (a segment
             # of zero length) or the residual may change sign across it; seed Newton
             lim2 = max(na, nb)
@@ -935,11 +982,11 @@ def _scan_arc(
                     if q < P_nv[ot] and P_def[ot, q]:
                         if abs(P_t0[ot, q] - P_t0[sd, q]) <= 1e-6 * (1.0 + P_t0[sd, q]):
                             cross = (P_e[ot, q] < 0.0) != (e < 0.0)
-                    small = abs(e) <= (1e-6 if width <= 1e-9 else 1e-2) * scale
+                    small = abs(e) <= (1e-6 if (width <= 1e-9 or dep < 0) else 1e-2) * scale
                     if cross or small:
                         ncand, Tub = _seed(
                             P_psi[sd], P_k[sd, q], basis, i, j, tw, cb, rot, skip0, gx, gy,
-                            gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                            gth, rgx, rgy, Tub, P_f[sd], seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                             word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
                         )  # fmt: skip
             continue
@@ -961,7 +1008,7 @@ def _scan_arc(
             pm = 0.5 * (lo_ + hi_)
             # the samples' horizon: a visit that starts past it is missing there too
             ok, _e, hm = _e_at(
-                pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint,
+                pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             counters[1] += 1
@@ -979,7 +1026,7 @@ def _scan_arc(
         P_psi[sr] = hi_
         for s2 in (sl, sr):
             P_nv[s2] = _sample(
-                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
             )  # fmt: skip
@@ -1013,7 +1060,7 @@ def _refine(
             break
         pm = 0.5 * (pa + pb)
         ok, e, tg, h, k1, k2, c, H = _visit_at(
-            pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+            pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
         )  # fmt: skip
         counters[1] += 1
@@ -1032,7 +1079,7 @@ def _refine(
             eb = e
     p = pa if abs(ea) <= abs(eb) else pb
     ok, e, tg, h, k1, k2, c, H = _visit_at(
-        p, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig,
+        p, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     if not ok or h != hsh:
@@ -1052,7 +1099,9 @@ def _refine(
         word[r] = seg_u[r]
         durs[r] = seg_d[r]
     durs[q] = tg
-    ncand, T2 = _add_candidate(cw, cd, cn, cmu, cT, cfam, ncand, word, durs, nseg, k1, k2, c, H, 0)
+    ncand, T2 = _add_candidate(
+        tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, nseg, k1, k2, c, H, 0
+    )
     counters[2] += 1
     if T2 < Tub:
         Tub = T2 * (1.0 + 1e-9) + 1e-12
@@ -1063,9 +1112,51 @@ def _refine(
 # singular family
 # ---------------------------------------------------------------------------------------
 @njit(cache=True)
-def _singular_points(basis, lo, hi, i, tw, sigma, out):  # pragma: no cover - compiled
+def _push_angle(psi, lo, hi, h1, h2, out, n):  # pragma: no cover - compiled
+    """Append ``psi`` (any branch) to ``out`` if it lies in ``[lo, hi]`` with ``H > 0``."""
+    for kk in range(-3, 4):
+        p = psi + TWO_PI * kk
+        if p < lo - 1e-12 or p > hi + 1e-12:
+            continue
+        if math.cos(p) * h1 + math.sin(p) * h2 <= 1e-12:
+            continue
+        for q in range(n):
+            if abs(out[q] - p) < 1e-13:
+                return n
+        if n < out.shape[0]:
+            out[n] = p
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _parallel_points(basis, lo, hi, vx, vy, h1, h2, out, n):  # pragma: no cover - compiled
+    """Angles where ``k(ψ)`` points along the world velocity ``(vx, vy)``."""
+    nx = -vy
+    ny = vx
+    a = basis[0, 0] * nx + basis[0, 1] * ny
+    b = basis[1, 0] * nx + basis[1, 1] * ny
+    if math.hypot(a, b) < 1e-15:
+        return n
+    base = math.atan2(-a, b)  # a cos ψ + b sin ψ = 0
+    for add in (0.0, math.pi):
+        p = base + add
+        kx = math.cos(p) * basis[0, 0] + math.sin(p) * basis[1, 0]
+        ky = math.cos(p) * basis[0, 1] + math.sin(p) * basis[1, 1]
+        if kx * vx + ky * vy > 0.0:
+            n = _push_angle(p, lo, hi, h1, h2, out, n)
+    return n
+
+
+@njit(cache=True)
+def _singular_points(basis, lo, hi, i, j, tw, xg, gth, sigma, out):  # pragma: no cover
     """Angles ψ in ``[lo, hi]`` with ``σ |k(ψ)| = H(ψ) > 0`` (a singular translation of
-    speed σ along the control line, references §2.6). Returns their number."""
+    speed σ along the control line, references §2.6). Returns their number.
+
+    When the start control ``i`` (or the goal control ``j``) is itself a translation of
+    speed σ, ``σ |k| >= H`` on the whole arc (Cauchy–Schwarz) and the roots are double:
+    they are the angles where ``k`` is parallel to that translation, solved directly.
+    """
     k1x = basis[0, 0]
     k1y = basis[0, 1]
     k2x = basis[1, 0]
@@ -1079,11 +1170,17 @@ def _singular_points(basis, lo, hi, i, tw, sigma, out):  # pragma: no cover - co
     p = 0.5 * (a - cc)
     R = math.hypot(p, b)
     n = 0
+    sp_i = math.hypot(tw[i, 0], tw[i, 1])
+    if tw[i, 2] == 0.0 and abs(sp_i - sigma) <= 1e-12 * (1.0 + sigma):
+        n = _parallel_points(basis, lo, hi, tw[i, 0], tw[i, 1], h1, h2, out, n)
+    sp_j = math.hypot(tw[j, 0], tw[j, 1])
+    if tw[j, 2] == 0.0 and abs(sp_j - sigma) <= 1e-12 * (1.0 + sigma):
+        n = _parallel_points(basis, lo, hi, xg[j, 0], xg[j, 1], h1, h2, out, n)
     if R < 1e-14:
-        return 0
+        return n
     z = -0.5 * (a + cc) / R
     if z > 1.0 or z < -1.0:
-        return 0
+        return n
     base = math.atan2(b, p)
     al = math.acos(z)
     for sgn in (-1.0, 1.0):
@@ -1097,7 +1194,8 @@ def _singular_points(basis, lo, hi, i, tw, sigma, out):  # pragma: no cover - co
                 continue
             dup = False
             for q in range(n):
-                if abs(out[q] - psi) < 1e-13:
+                # 1e-6: a double root found above is only ~sqrt(eps) accurate here
+                if abs(out[q] - psi) < 1e-6:
                     dup = True
             if dup or n >= out.shape[0]:
                 continue
@@ -1161,7 +1259,7 @@ def _free_visits(
         durs[free] = tau
         durs[q] = tg2
         ncand, T2 = _add_candidate(
-            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
         )
         counters[2] += 1
         if T2 < Tub:
@@ -1223,11 +1321,20 @@ def _singular_family(
     y = 0.0
     th = 0.0
     t = 0.0
+    # a singular translation tied at the start (aligned with k, on its line) makes the
+    # start an encounter: always when it is the arc's start control, and at arc ends
+    # where a rotation ties with it
+    ev0 = -1
     if skip[i]:
-        # the arc's start control is a singular translation: the start is aligned with k
-        # (by construction) and is an encounter at time 0
-        u = -1
-        ev_t = i
+        ev0 = i
+    else:
+        for q in range(nsing):
+            tq = sing_idx[q]
+            if abs(k1 * tw[tq, 0] + k2 * tw[tq, 1] - H) <= TIE_SING:
+                ev0 = tq
+    if ev0 >= 0:
+        u = i if rot[i] else -1
+        ev_t = ev0
     else:
         u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, i, cand)
         Tint = Tub * (1.0 + 1e-6) + 1e-9
@@ -1303,7 +1410,7 @@ def _singular_family(
             along = (dx * vx + dy * vy) / (sp * sp)
             if (
                 abs(_wrap(th - gth)) < 1e-9
-                and abs(off) < 1e-9 * (1.0 + abs(gx) + abs(gy))
+                and abs(off) <= 1e-10 * (math.hypot(dx, dy) + t)
                 and along >= -1e-12
                 and t + along <= Tub * (1.0 + 1e-9) + 1e-12
             ):
@@ -1313,7 +1420,25 @@ def _singular_family(
                 word[n] = ev_t
                 durs[n] = max(along, 0.0)
                 ncand, T2 = _add_candidate(
-                    cw, cd, cn, cmu, cT, cfam, ncand, word, durs, n + 1, k1, k2, c, H, 1
+                    tw,
+                    gx,
+                    gy,
+                    gth,
+                    cw,
+                    cd,
+                    cn,
+                    cmu,
+                    cT,
+                    cfam,
+                    ncand,
+                    word,
+                    durs,
+                    n + 1,
+                    k1,
+                    k2,
+                    c,
+                    H,
+                    1,
                 )
                 if T2 < Tub:
                     Tub = T2 * (1.0 + 1e-9) + 1e-12
@@ -1440,7 +1565,7 @@ def _whirls(
                         word[0] = a
                         durs[0] = T
                         ncand, _T2 = _add_candidate(
-                            cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 1, 0.0, 0.0,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 1, 0.0, 0.0,
                             sgn * 1.0, wext, 2,
                         )  # fmt: skip
                         found = True
@@ -1465,7 +1590,7 @@ def _whirls(
                             durs[0] = ph1 / wext
                             durs[1] = max(ph2, 0.0) / wext
                             ncand, _T2 = _add_candidate(
-                                cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 2, 0.0, 0.0,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 2, 0.0, 0.0,
                                 sgn * 1.0, wext, 2,
                             )  # fmt: skip
                             found = True
@@ -1514,7 +1639,7 @@ def _whirls(
                             durs[1] = ph2 / wext
                             durs[2] = max(ph3, 0.0) / wext
                             ncand, _T2 = _add_candidate(
-                                cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 3, 0.0, 0.0,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 3, 0.0, 0.0,
                                 sgn * 1.0, wext, 2,
                             )  # fmt: skip
                             found = True
@@ -1545,6 +1670,23 @@ def _forward(tw, word, dur, n, X, Y, TH):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
+    """Whether a word with durations reaches the goal: position to ``1e-11`` of the size of
+    the query (goal distance plus path length, so tiny queries are judged relatively) and
+    heading to ``1e-11`` rad."""
+    X = np.empty(n + 1)
+    Y = np.empty(n + 1)
+    TH = np.empty(n + 1)
+    _forward(tw, word, dur, n, X, Y, TH)
+    T = 0.0
+    for q in range(n):
+        T += dur[q]
+    size = math.hypot(gx, gy) + T
+    pe = max(abs(X[n] - gx), abs(Y[n] - gy))
+    return pe <= 1e-11 * size + 1e-300 and abs(_wrap(TH[n] - gth)) <= 1e-11
+
+
+@njit(cache=True)
 def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - compiled
     """Newton on the square system ``end(t) = g`` (3) and ``A(t) μ = 1`` (n) in ``(t, μ)``.
 
@@ -1558,6 +1700,8 @@ def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - com
     X = np.empty(n + 1)
     Y = np.empty(n + 1)
     TH = np.empty(n + 1)
+    if n == 0:
+        return max(abs(gx), abs(gy), abs(_wrap(gth)))
     full = n >= 3
     neq = 3 + (n if full else 0)
     nun = n + (3 if full else 0)
@@ -1593,7 +1737,9 @@ def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - com
                 nrm = abs(F[q])
         if nrm < best:
             best = nrm
-        if nrm <= 1e-15 * (1.0 + abs(gx) + abs(gy)):
+        # relative to the query's size, so tiny queries converge too (then stagnation,
+        # the line search's failure to improve, ends the loop)
+        if nrm <= 1e-16 * (abs(gx) + abs(gy)) or nrm == 0.0:
             return nrm
         for r in range(neq):
             for q in range(nun):
@@ -1771,7 +1917,9 @@ def search(
             j = arcs_j[q]
             for cl in range(classes.shape[0]):
                 sigma = classes[cl]
-                npt = _singular_points(arcs_b[q], arcs_lo[q], arcs_hi[q], i, tw, sigma, pts)
+                npt = _singular_points(
+                    arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, xg, gth, sigma, pts
+                )
                 for r in range(npt):
                     psi = pts[r]
                     cp = math.cos(psi)
@@ -1854,4 +2002,4 @@ def finish(
         cT[q] = T
         out_res[q] = res
         out_marg[q] = max(marg, lag)
-        out_ok[q] = res <= 1e-11 * (1.0 + abs(gx) + abs(gy))
+        out_ok[q] = _endpoint_ok(tw, word, dur, n, gx, gy, gth)
