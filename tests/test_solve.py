@@ -390,3 +390,44 @@ def test_start_equals_goal():
     for sy in (systems.omnidirectional(), systems.differential_drive()):
         p = shortest_path(sy, (1, 2, 3), (1, 2, 3))
         assert p.length == 0.0 and len(p) == 0
+
+
+def _degenerate_goals():
+    """Integer goals with headings 0, ±π/2, π (exact ties, zero-length segments, goals on
+    turning circles and on singular lines) and a few near-degenerate ones."""
+    out = [
+        np.array([x, y, th], float)
+        for x in (-2, -1, 0, 1, 2, 4)
+        for y in (-2, -1, 0, 1, 2)
+        for th in (0.0, np.pi / 2, np.pi, -np.pi / 2)
+    ]
+    out += [
+        np.array([math.sin(1), 1 - math.cos(1), 1.0]),  # on the left turning circle
+        np.array([1e-6, 0, 0]),
+        np.array([0, 1e-6, 0]),
+        np.array([0.025, 1.3e-16, 0]),
+    ]
+    return out
+
+
+@pytest.mark.parametrize("name", ["dubins", "reeds_shepp", "diff_drive"])
+def test_degenerate_queries(name):
+    import importlib
+
+    if name == "diff_drive":
+        sy = systems.differential_drive()
+
+        def want(g):
+            return dd.time(np.zeros(3), g, 1.0)
+    else:
+        mod = importlib.import_module(f"ksynth.{name}")
+        sy = systems.dubins() if name == "dubins" else systems.reeds_shepp()
+
+        def want(g):
+            return float(mod.distance(np.zeros(3), g, 1.0))
+
+    for g in _degenerate_goals():
+        p = shortest_path(sy, (0, 0, 0), g, method="pmp")
+        ref = want(g)
+        assert p.length == pytest.approx(ref, rel=RTOL, abs=1e-12), (g.tolist(), p.word, ref)
+        assert p.certificate().ok

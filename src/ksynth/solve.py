@@ -39,7 +39,9 @@ written without their normalisation ``|k| = 1``. On each arc:
   segment's and the goal's centre of ``j`` lie at the same distance from the control
   line, so they differ only *along* it; for a translation ``j``, the perpendicular offset
   of the goal). Sign changes between neighbouring samples with the same word prefix are
-  bisected to machine precision; where the prefixes differ the interval is subdivided.
+  bisected to machine precision; where the prefixes differ the interval is halved a few
+  times and the structure change is then located exactly; roots on or next to a structure
+  change, folds and roots at the arc's ends seed Newton (step below).
 * **singular extremals** (references §2.6): multipliers with ``|k| |v| = H`` for a
   translation speed ``|v|`` are isolated points of the arcs (roots of a quadratic). Their
   extremals branch at each singular encounter (pass, leave at once, or run the
@@ -50,22 +52,22 @@ written without their normalisation ``|k| = 1``. On each arc:
   sequence of them is extremal and the time is fixed by the total angle; solved in closed
   form for up to three segments (Reeds–Shepp C|C|C).
 
-Every root is a feasible path; its length lowers the time bound used by the rest of the
-search. The candidates within ``1e-6`` of the best are polished by Newton's method on the
-square Lagrange system of their word (references §3.2: endpoint = goal and
+Every root is a feasible path (verified) and its length lowers the time bound used by the
+rest of the search. The candidates within ``1e-6`` of the best are polished by Newton's
+method on the square Lagrange system of their word (references §3.2: endpoint = goal and
 ``A(t) μ = 1``), checked against the exact maximum condition, and the shortest is
 certified with :func:`ksynth.pmp.certify`; a candidate whose certificate fails is never
 returned.
 
-Completeness. The search is complete up to: the time bound ``max_length`` (default: the
-best singular or whirl candidate, else a bound that grows until a path is found); the
-sampling step ``dpsi`` of each arc (default 0.01 rad; brackets finer than the step are
-caught only where the word prefix changes, by subdivision to ``maxdepth`` levels);
-extremals of at most 64 segments; at most ``max_events`` singular encounters per
-extremal with at most one free singular arc; whirls of at most three segments and
-``max_revolutions`` extra turns. Abnormal extremals (``H = 0``) are the ends of the arcs;
-they are reached as limits of normal ones and are not searched on their own. See
-``docs/generic_search.md``.
+Completeness. The search is complete up to: the time bound ``max_length`` (default: a
+bound that doubles until a path is found, lowered by every path found); the sampling step
+``dpsi`` of each arc (default 0.1 rad) with ``maxdepth`` (3) halvings and exact location of
+word-structure changes; extremals of at most ``max_segments`` (12) segments; at most
+``max_events`` (4) singular encounters per extremal with at most one free singular arc;
+whirls of at most three segments and ``max_revolutions`` (3) extra turns. Strictly
+abnormal extremals (``H = 0``) are the ends of the arcs and are not searched on their own.
+Near-coincident poses (within about ``1e-6`` radii) are resolved to about ``1e-7``
+relative. See ``docs/generic_search.md``.
 
 Structural cases are solved exactly: translations only (a 2-variable linear programme,
 references §4.5), rotations about a single body point (the goal must share it), and
@@ -341,8 +343,9 @@ def shortest_path(
         Default: grow the bound until a path is found.
     **options
         Resolution of the generic search: ``dpsi`` (sampling step on each arc of
-        multipliers, radians; default 0.01), ``maxdepth`` (subdivision levels where the
-        word changes; 12), ``max_events`` (singular encounters followed per extremal; 4),
+        multipliers, radians; default 0.1), ``maxdepth`` (halvings where the word
+        changes before the change is located exactly; 3), ``max_segments`` (segments per
+        extremal; 12), ``max_events`` (singular encounters followed per extremal; 4),
         ``max_revolutions`` (extra turns of whirls; 3), ``certify_tol`` (1e-8).
 
     Returns
@@ -924,6 +927,8 @@ def path_command(
         if system not in BUILTIN:
             raise UnknownControlError(f"unknown system {system!r}; built-in: {', '.join(BUILTIN)}")
         factory = BUILTIN[system]
+        if radius is not None and system not in ("dubins", "reeds-shepp", "airplane"):
+            raise DomainError(f"radius applies to the cars, not to {system!r}")
         sysobj = factory(radius) if radius is not None else factory()  # type: ignore[call-arg]
     else:
         sysobj = system
