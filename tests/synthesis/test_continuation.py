@@ -58,3 +58,21 @@ def test_symmetries_of_the_slice():
     inv = se2.inverse(np.stack([xx, yy, 0 * xx], -1))
     np.testing.assert_allclose(m.length, m.length[::-1, ::-1], rtol=1e-9, atol=1e-12)
     assert np.allclose(inv[..., :2], -np.stack([xx, yy], -1))
+
+
+def test_classify_without_a_closed_form():
+    from ksynth import classify
+
+    r = classify(dd, (2.0, 1.0, 0.0))
+    assert r.where == "region"
+    assert r.sides[0].length == pytest.approx(
+        bm_time(np.array([2.0, 1.0, 0.0]), np.zeros(3)), rel=1e-9
+    )
+    # on the x axis the optimum is one straight segment; either side turns first
+    r = classify(dd, (1.5, 0.0, 0.0))
+    assert r.where == "curve" and r.kind == "degenerate"
+    assert abs(r.tangent[1]) < 1e-6
+    # left-invariance: the same start and goal moved together
+    g = np.array([1.0, -2.0, 0.4])
+    r2 = classify(dd, se2.compose(g, [2.0, 1.0, 0.0]), goal=g)
+    assert r2.where == "region" and r2.label == classify(dd, (2.0, 1.0, 0.0)).label

@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from ..controls import System
+from ..errors import ControlSetError
 from ..geometry import se2
 from . import curves as _curves
 from .oracle import ClosedForm, multipliers
@@ -110,7 +111,10 @@ def classify(
     Parameters
     ----------
     system : System
-        A system that is, up to scale, the Dubins or Reeds–Shepp car.
+        A planar system. Dubins and Reeds–Shepp cars (up to frame, radius and speed) use
+        the closed forms and a ring of ``samples`` probes; other systems a small synthesis
+        map by continuation (9 × 9 nodes, half-width ``radius``, default ``1e-3 (1 + |p|)``)
+        around the point, whose labels come from the certified search and continuation.
     pose : array_like, shape (3,)
         The start.
     goal : array_like, shape (3,)
@@ -132,12 +136,15 @@ def classify(
     >>> round(r.lengths["LSR"], 10), round(r.sides[0].length, 10)
     (12.6002050008, 7.6973988696)
     """
-    oracle = ClosedForm.for_system(system)
     q = _validate.finite(pose, "pose", (3,))
     g = _validate.finite(goal, "goal", (3,))
     if q.shape != (3,) or g.shape != (3,):
         raise _validate.ShapeError("pose and goal must each be one pose of shape (3,)")
     start = se2.relative(g, q)
+    try:
+        oracle = ClosedForm.for_system(system)
+    except ControlSetError:
+        return _classify_by_continuation(system, start, radius)
     r = float(radius) if radius is not None else 1e-6 * (1 + np.hypot(*start[:2])) * oracle.radius
     lens0 = oracle.lengths(start[None])[0]
     here = frozenset(np.array(oracle.words)[_curves.tied(lens0)].tolist())
@@ -177,3 +184,44 @@ def classify(
         d = pa[:2] - pb[:2]
         tangent = np.array([-d[1], d[0]]) / np.linalg.norm(d)
     return Classification("curve", here, kind, (side_a, side_b), tangent, lengths, start, r)
+
+
+def _classify_by_continuation(system: System, start: Array, radius: float | None) -> Classification:
+    """Classify with a 9 × 9 synthesis map by continuation around ``start`` (goal frame)."""
+    from .map import synthesis
+
+    r = float(radius) if radius is not None else 1e-3 * (1 + float(np.hypot(*start[:2])))
+    ext = (start[0] - r, start[0] + r, start[1] - r, start[1] + r)
+    m = synthesis(system, float(start[2]), extent=ext, resolution=9, trace=False)
+    labels = [m.label(j, i) for j in range(9) for i in range(9)]
+    centre = m.label(4, 4)
+    lengths: dict[str, float] = {w: np.inf for w in m.words}
+    for w in centre:
+        lengths[w] = float(m.length[4, 4])
+
+    def side(j: int, i: int) -> Side:
+        k = m.k[j, i]
+        c = float(m.c[j, i])
+        p = (m.x[i], m.y[j])
+        lam3 = k[0] * p[1] - k[1] * p[0] + c
+        lab = m.label(j, i)
+        return Side(lab, m.words[int(m.word[j, i])], float(m.length[j, i]), k, c,
+                    -np.array([k[0], k[1], lam3]))  # fmt: skip
+
+    if len(set(labels)) == 1:
+        return Classification("region", centre, None, (side(4, 4),), None, lengths, start, r)
+    counts = sorted(set(labels), key=lambda lab: -labels.count(lab))
+    a, b = counts[0], counts[1]
+    ja, ia = divmod(labels.index(a), 9)
+    jb, ib = divmod(labels.index(b), 9)
+    near = min(
+        [c for c in m.curves if set(c.sides) == {a, b}] or list(m.curves),
+        key=lambda c: float(np.min(np.linalg.norm(c.points - start[:2], axis=1))),
+        default=None,
+    )
+    kind = near.kind if near is not None else None
+    tangent = None
+    if near is not None and len(near.tangents):
+        tangent = near.tangents[int(np.argmin(np.linalg.norm(near.points - start[:2], axis=1)))]
+    return Classification("curve", centre, kind, (side(ja, ia), side(jb, ib)), tangent,
+                          lengths, start, r)  # fmt: skip
