@@ -65,7 +65,6 @@ def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: s
 
 
 def _cmd_path(args: argparse.Namespace) -> int:
-    import numpy as np
 
     system = _system(args.system, args.radius)
     path = _solve(system, args.start, args.goal, args.method)
@@ -74,12 +73,8 @@ def _cmd_path(args: argparse.Namespace) -> int:
     else:
         print(f"system:   {system.name}")
         print(f"word:     {path.word}")
-        gear = [np.sign(c.velocity[0]) if c.velocity[0] != 0 else 1.0 for c in path.controls]
-        segs = ", ".join(
-            f"{c.name} {_fmt(g * t)}"
-            for c, t, g in zip(path.controls, path.durations, gear, strict=True)
-        )
-        print(f"segments: {segs}   (signed: negative = reverse)")
+        segs = ", ".join(f"{c.name} {_fmt(t)}" for c, t in path.segments)
+        print(f"segments: {segs}   (control, duration)")
         print(f"length:   {_fmt(path.length)}")
         end = path.end()
         print(f"end:      ({', '.join(_fmt(v) for v in end)})")
