@@ -568,15 +568,48 @@ def _arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
 # regular family: scan an arc
 # ---------------------------------------------------------------------------------------
 @njit(cache=True)
+def _near_miss(k1, k2, c, H, tw, cb, rot, u, x, y, th, dur, nxt):  # pragma: no cover
+    """How close another control comes to overtaking inside a rotation segment.
+
+    The largest ``peak - H`` over the controls ``j != u, nxt`` whose switching function
+    ``C + R cos(...)`` peaks strictly inside the segment (a negative number: they do not
+    switch). Where it rises to 0 between two samples, a window of multipliers (an *island*)
+    has an extra switch there that the samples on both sides do not show.
+    """
+    if not rot[u]:
+        return -INF
+    m = tw.shape[0]
+    cth = math.cos(th)
+    sth = math.sin(th)
+    w = tw[u, 2]
+    a = abs(w)
+    s = 1.0 if w > 0 else -1.0
+    g = -INF
+    for j in range(m):
+        if j == u or j == nxt:
+            continue
+        A, B, C = _coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth)
+        R = math.hypot(A, B)
+        gap = C + R - H
+        if gap <= g or gap > 0.0:
+            continue
+        tp = _mod2pi(math.atan2(s * B, A)) / a
+        if tp > 1e-9 and tp < dur - 1e-9:
+            g = gap
+    return g
+
+
+@njit(cache=True)
 def _sample(
-    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax, force,
+    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax, force, near,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, out_e, out_t0, out_def, out_h, out_k,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Integrate the extremal of ``μ(ψ)`` and record the visits of ``j``.
 
-    Returns the number of visits; ``out_*[q]`` hold the residual, the start time of the
-    visit, whether the residual is defined, the hash of the word up to the visit and the
-    number of segments up to and including it.
+    Returns ``(nv, G, hash)``: the number of visits, the closest near miss
+    (:func:`_near_miss`, when ``near``) and the hash of the whole word; ``out_*[q]`` hold
+    the residual, the start time of the visit, whether the residual is defined, the hash of
+    the word up to the visit and the number of segments up to and including it.
     """
     cp = math.cos(psi)
     sp = math.sin(psi)
@@ -584,8 +617,9 @@ def _sample(
     k2 = cp * basis[0, 1] + sp * basis[1, 1]
     c = cp * basis[0, 2] + sp * basis[1, 2]
     H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
+    h = np.uint64(1469598103934665603)
     if H <= 1e-12 or math.hypot(k1, k2) < 1e-12:
-        return 0
+        return 0, -INF, h
     dummy = np.zeros(1)
     u0 = i if force else _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
@@ -593,9 +627,16 @@ def _sample(
         0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
     )  # fmt: skip
     nv = 0
-    h = np.uint64(1469598103934665603)
+    G = -INF
     for q in range(n):
         h = (h ^ np.uint64(seg_u[q] + 1)) * np.uint64(1099511628211)
+        if near:
+            nxt = seg_u[q + 1] if q + 1 < n else -1
+            g = _near_miss(
+                k1, k2, c, H, tw, cb, rot, seg_u[q], seg_x[q], seg_y[q], seg_th[q], seg_d[q], nxt
+            )
+            if g > G:
+                G = g
         if seg_u[q] != j:
             continue
         if nv >= out_e.shape[0]:
@@ -609,7 +650,7 @@ def _sample(
         out_h[nv] = h
         out_k[nv] = q + 1
         nv += 1
-    return nv
+    return nv, G, h
 
 
 @njit(cache=True)
@@ -825,6 +866,8 @@ def _scan_arc(
     # extremals belong to the neighbouring arc, so sample just inside; the ends themselves
     # are sampled with the start control forced to ``i``, to catch a root that sits there
     P_f = np.zeros(POOL, np.bool_)
+    P_G = np.empty(POOL)
+    P_hw = np.empty(POOL, np.uint64)
     eps = 1e-9 * (1.0 + abs(lo) + abs(hi))
     ends = span > 4.0 * eps
     lo0 = lo
@@ -844,8 +887,8 @@ def _scan_arc(
         force_s = ends and (s == 0 or s == total - 1)
         P_psi[s] = psi
         P_f[s] = force_s
-        P_nv[s] = _sample(
-            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, force_s,
+        P_nv[s], P_G[s], P_hw[s] = _sample(
+            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, force_s, True,
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
         )  # fmt: skip
@@ -881,12 +924,94 @@ def _scan_arc(
                 tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, seg_u, seg_x, seg_y, seg_th,
                 seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
             )  # fmt: skip
-    # stack of intervals (a, b, depth)
+    # islands: between samples with one whole word, a window of multipliers where some
+    # control's switching function peaks above H adds a switch that neither sample shows;
+    # a local maximum of the closest near miss that comes near 0 is searched (golden
+    # section) and, where it crosses 0, sampled
+    for s in range(first + 1, first + ns - 1):
+        if npool >= POOL - 8:
+            break
+        if P_hw[s - 1] != P_hw[s] or P_hw[s + 1] != P_hw[s]:
+            continue
+        g0 = P_G[s - 1]
+        g1 = P_G[s]
+        g2 = P_G[s + 1]
+        if not (g1 > g0 and g1 >= g2) or g1 == -INF or g0 == -INF or g2 == -INF:
+            continue
+        curv = g0 - 2.0 * g1 + g2
+        lin = 0.5 * (g2 - g0)
+        vert = g1 - lin * lin / (2.0 * curv) if curv < 0.0 else g1
+        if vert < -2e-2 and g1 < -2e-2:
+            continue
+        gr = 0.6180339887498949
+        xa = P_psi[s - 1]
+        xb = P_psi[s + 1]
+        tmp = npool
+        best_x = P_psi[s]
+        best_g = g1
+        x1 = xb - gr * (xb - xa)
+        x2 = xa + gr * (xb - xa)
+        _n1, f1, _h1 = _sample(
+            x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, True,
+            seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
+        )  # fmt: skip
+        _n2, f2, _h2 = _sample(
+            x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, True,
+            seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+            P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
+        )  # fmt: skip
+        counters[7] += 2
+        for _ in range(24):
+            if f1 > best_g:
+                best_g = f1
+                best_x = x1
+            if f2 > best_g:
+                best_g = f2
+                best_x = x2
+            if best_g > 0.0 or xb - xa < 1e-12:
+                break
+            if f1 >= f2:
+                xb = x2
+                x2 = x1
+                f2 = f1
+                x1 = xb - gr * (xb - xa)
+                _n1, f1, _h1 = _sample(
+                    x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                    False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
+                )  # fmt: skip
+            else:
+                xa = x1
+                x1 = x2
+                f1 = f2
+                x2 = xa + gr * (xb - xa)
+                _n2, f2, _h2 = _sample(
+                    x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                    False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
+                )  # fmt: skip
+            counters[7] += 1
+        if best_g > 0.0:
+            # the island's inside: a sample there shows the extra switch
+            P_psi[tmp] = best_x
+            P_f[tmp] = False
+            P_nv[tmp], P_G[tmp], P_hw[tmp] = _sample(
+                best_x, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
+            )  # fmt: skip
+            npool += 1
+            counters[0] += 1
+    # stack of intervals (a, b, depth) between consecutive samples in ψ
+    order = np.argsort(P_psi[:npool])
     nst = 0
-    for s in range(total - 2, -1, -1):
+    for r in range(npool - 2, -1, -1):
+        s = order[r]
+        s2 = order[r + 1]
         SA[nst] = s
-        SB[nst] = s + 1
-        SD[nst] = -1 if (P_f[s] or P_f[s + 1]) else 0
+        SB[nst] = s2
+        SD[nst] = -1 if (P_f[s] or P_f[s2]) else 0
         nst += 1
     nloc = 0
     while nst > 0:
@@ -910,14 +1035,21 @@ def _scan_arc(
                 if (P_t0[a, q] if na > nb else P_t0[b, q]) <= Tub:
                     qd = q
         width = P_psi[b] - P_psi[a]
-        if qd >= 0 and 0 <= dep < maxdepth and npool < POOL - 3 and width > 1e-11:
-            # coarse subdivision (separates neighbouring structure changes)
+        if (
+            (qd >= 0 or P_hw[a] != P_hw[b])
+            and 0 <= dep < maxdepth
+            and npool < POOL - 3
+            and width > 1e-11
+        ):
+            # coarse subdivision (separates neighbouring structure changes); a change of
+            # the whole word, even with the same visits at both ends, may hide visits
+            # in between
             mid = 0.5 * (P_psi[a] + P_psi[b])
             s = npool
             npool += 1
             P_psi[s] = mid
-            P_nv[s] = _sample(
-                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False,
+            P_nv[s], P_G[s], P_hw[s] = _sample(
+                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
             )  # fmt: skip
@@ -1025,8 +1157,9 @@ def _scan_arc(
         P_psi[sl] = lo_
         P_psi[sr] = hi_
         for s2 in (sl, sr):
-            P_nv[s2] = _sample(
+            P_nv[s2], P_G[s2], P_hw[s2] = _sample(
                 P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False,
+                False,
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
             )  # fmt: skip
