@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from ksynth import Control, System, errors, se2, systems
-from ksynth.solve import closed_form_of, path_command, shortest_path, shortest_paths
+from ksynth.solve import closed_form_of, shortest_path, shortest_paths
 from oracles import diff_drive as dd
 
 RTOL = 1e-8
@@ -304,18 +304,6 @@ def test_meta_records_search_bounds():
     p.to_json()  # meta is JSON-ready
 
 
-def test_path_command_text_and_json():
-    import json
-
-    out = path_command("differential-drive", (0, 1, 0), (0, 0, 0))
-    assert "length   3.8264459" in out and "certificate ok" in out
-    d = json.loads(path_command("dubins", (0, 0, 0), (3, 2, 1), radius=2.0, as_json=True))
-    assert d["meta"]["method"] == "analytic"
-
-
-# ---------------------------------------------------------------------------------------
-# structural cases and errors
-# ---------------------------------------------------------------------------------------
 def test_translations_only_lp():
     sy = System(
         (Control("a", (1.0, 0, 0)), Control("b", (0, 2.0, 0)), Control("c", (-1.0, -1.0, 0))),

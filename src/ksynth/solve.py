@@ -110,7 +110,6 @@ __all__ = [
     "ClosedForm",
     "SearchFailedError",
     "closed_form_of",
-    "path_command",
     "shortest_path",
     "shortest_paths",
 ]
@@ -885,85 +884,3 @@ def _single_centre(
     path = Path(system, st, segs, meta={"method": "rotation", "family": "single-centre"})
     path._meta["seconds"] = time.perf_counter() - t0
     return _finish(path, tol)
-
-
-# ---------------------------------------------------------------------------------------
-# CLI helper
-# ---------------------------------------------------------------------------------------
-def path_command(
-    system: System | str,
-    start: Sequence[float],
-    goal: Sequence[float],
-    *,
-    radius: float | None = None,
-    method: str = "auto",
-    as_json: bool = False,
-    plot: str | None = None,
-) -> str:
-    """The text (or JSON) that ``ksynth path`` prints for one query.
-
-    Parameters
-    ----------
-    system : System or str
-        A system, or the name of a built-in (``ksynth.systems.BUILTIN``; with ``radius``
-        for ``dubins`` / ``reeds-shepp``).
-    start, goal : sequence of 3 floats
-    radius : float, optional
-        Turning radius of a built-in car.
-    method : str
-        As :func:`shortest_path`.
-    as_json : bool
-        Return ``Path.to_json()`` (with meta and certificate summary).
-    plot : str, optional
-        Also draw the path into this image file (needs matplotlib).
-
-    Returns
-    -------
-    str
-    """
-    if isinstance(system, str):
-        from .systems import BUILTIN
-
-        if system not in BUILTIN:
-            raise UnknownControlError(f"unknown system {system!r}; built-in: {', '.join(BUILTIN)}")
-        factory = BUILTIN[system]
-        if radius is not None and system not in ("dubins", "reeds-shepp", "airplane"):
-            raise DomainError(f"radius applies to the cars, not to {system!r}")
-        sysobj = factory(radius) if radius is not None else factory()  # type: ignore[call-arg]
-    else:
-        sysobj = system
-    path = shortest_path(sysobj, start, goal, method=method)
-    if plot is not None:
-        _plot(path, plot)
-    if as_json:
-        import json
-
-        return json.dumps(path.to_dict(), indent=2)
-    cert = path.certificate(DEFAULTS["certify_tol"])
-    lines = [
-        f"system   {sysobj.name}",
-        f"start    {tuple(float(v) for v in path.start)}",
-        f"goal     {tuple(float(v) for v in goal)}",
-        f"word     {path.word}",
-        f"length   {path.length:.12g}",
-        "segments " + ", ".join(f"{c.name} {t:.12g}" for c, t in path.segments),
-        f"method   {path.meta.get('method')}",
-        f"certificate {'ok' if cert.ok else 'FAILED'}: k = {np.round(cert.k, 10).tolist()}, "
-        f"c = {float(cert.c):.10g}, margin {cert.margin:.3g}",
-    ]
-    return "\n".join(lines)
-
-
-def _plot(path: Path, filename: str) -> None:  # pragma: no cover - needs matplotlib
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    pts = path.sample(step=0.01 * max(path.length, 1e-9))
-    fig, ax = plt.subplots(figsize=(5, 5))
-    ax.plot(pts[:, 0], pts[:, 1], "-", lw=1.5)
-    ax.set_aspect("equal")
-    ax.set_title(f"{path.word}  length {path.length:.6g}")
-    fig.savefig(filename, dpi=120)
-    plt.close(fig)
