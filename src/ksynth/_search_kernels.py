@@ -43,6 +43,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .geometry._kernels import flow_step as _flow
+
 TWO_PI = 2.0 * math.pi
 INF = math.inf
 
@@ -85,29 +87,6 @@ def _wrap(a):  # pragma: no cover - compiled
     if r > math.pi:
         r -= TWO_PI
     return r
-
-
-@njit(cache=True)
-def _flow(x, y, th, vx, vy, w, t):  # pragma: no cover - compiled
-    """Exact flow of a body twist from ``(x, y, th)`` for time ``t`` (references §1.2)."""
-    phi = w * t
-    if phi == 0.0:
-        s1 = 1.0
-        s2 = 0.0
-    elif abs(phi) < 1e-4:
-        p2 = phi * phi
-        s1 = 1.0 - p2 / 6.0 + p2 * p2 / 120.0
-        s2 = phi * (0.5 - p2 / 24.0 + p2 * p2 / 720.0)
-    else:
-        s1 = math.sin(phi) / phi
-        h = 0.5 * phi
-        sh = math.sin(h)
-        s2 = sh * (sh / h)
-    bx = t * (vx * s1 - vy * s2)
-    by = t * (vx * s2 + vy * s1)
-    c = math.cos(th)
-    s = math.sin(th)
-    return x + c * bx - s * by, y + s * bx + c * by, th + phi
 
 
 @njit(cache=True)
