@@ -111,3 +111,39 @@ def test_synthesis_and_classify(tmp_path, capsys):
 def test_bad_system_is_a_clear_error(capsys):
     assert main(["path", "tricycle", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2
     assert "SYSTEM must be one of" in capsys.readouterr().err
+
+
+def test_path_of_a_system_file(tmp_path, capsys):
+    f = tmp_path / "car.toml"
+    f.write_text(
+        'name = "one-sided car"\n'
+        '[[controls]]\nname = "L"\ncenter = [0.0, 0.7]\nomega = 1.4285714285714286\n'
+        '[[controls]]\nname = "S"\nvelocity = [1.0, 0.0]\n'
+        '[[controls]]\nname = "R"\ncenter = [0.0, -1.5]\nomega = -0.6666666666666666\n'
+    )
+    assert (
+        main(
+            [
+                "path",
+                "--system",
+                str(f),
+                "--start",
+                "2",
+                "1",
+                "0.5",
+                "--goal",
+                "0",
+                "0",
+                "0",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    from ksynth import Path
+
+    p = Path.from_json(capsys.readouterr().out)
+    assert p.system.name == "one-sided car" and p.certificate(tol=1e-8).ok
+    end = p.end()
+    assert abs(end[0]) < 1e-9 and abs(end[1]) < 1e-9
+    assert main(["path", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2

@@ -65,8 +65,11 @@ def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: s
 
 
 def _cmd_path(args: argparse.Namespace) -> int:
+    from .errors import UnknownControlError
 
-    system = _system(args.system, args.radius)
+    if (args.name is None) == (args.system_file is None):
+        raise UnknownControlError("give a SYSTEM name or --system FILE (one of the two)")
+    system = _system(args.name or args.system_file, args.radius)
     path = _solve(system, args.start, args.goal, args.method)
     if args.json:
         print(path.to_json(indent=2))
@@ -250,7 +253,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     pose = {"nargs": 3, "type": float, "metavar": ("X", "Y", "TH")}
     p = sub.add_parser("path", help="the shortest path between two poses")
-    p.add_argument("system", metavar="SYSTEM", help="built-in name or JSON/TOML file")
+    p.add_argument("name", metavar="SYSTEM", nargs="?", help="built-in name or JSON/TOML file")
+    p.add_argument(
+        "--system", dest="system_file", metavar="FILE", help="a JSON/TOML file of controls"
+    )
     p.add_argument("--start", required=True, **pose)  # type: ignore[arg-type]
     p.add_argument("--goal", required=True, **pose)  # type: ignore[arg-type]
     p.add_argument("--radius", type=float, help="turning radius (dubins, reeds-shepp, airplane)")
