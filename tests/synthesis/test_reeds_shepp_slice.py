@@ -36,27 +36,25 @@ def test_no_jump_curves_and_cuts_have_equal_lengths(rs0):
 
 
 def test_families_of_references_5_4(rs0):
-    # CSC for |x| >~ 2; C|CuCu|C near the y axis for 0 < |y| < 2.4; S on y = 0
+    # CSC for |x| >~ 2; C|Cu Cu|C near the y axis for 0 < |y| < 2.4; S on y = 0
+    from ksynth.reeds_shepp import FAMILIES, WORDS
+
     m = rs0
 
-    def family(j, i):
-        return {tuple(w.replace(" ", "").replace("|", " | ").split()) for w in m.label(j, i)}
-
-    def letters(j, i):
-        return {"".join(ch for ch in w if ch in "LSR") for w in m.label(j, i)}
+    def families(j, i):
+        return {FAMILIES[WORDS.index(w)] for w in m.label(j, i)}
 
     i4 = int(np.argmin(np.abs(m.x - 3.8)))
     j1 = int(np.argmin(np.abs(m.y - 1.0)))
-    assert letters(j1, i4) <= {"LSL", "LSR", "RSL", "RSR"}
+    assert families(j1, i4) == {"CSC"}
     i0 = int(np.argmin(np.abs(m.x - 0.1)))
-    assert any(
-        w.count("|") == 2 and len(w.replace(" ", "").replace("|", "")) == 8 for w in m.label(j1, i0)
-    )  # fmt: skip  C|CuCu|C: four arcs, two cusps
+    assert "C|CuCu|C" in families(j1, i0)
+    j3 = int(np.argmin(np.abs(m.y - 3.5)))
+    assert "C|C(pi/2)SC(pi/2)|C" in families(j3, i0)
     j0 = int(np.argmin(np.abs(m.y)))
     assert abs(m.y[j0]) < 1e-12
     for i in range(0, len(m.x), 7):
         assert m.length[j0, i] == pytest.approx(abs(m.x[i]), abs=1e-12)
-    assert family(j1, i4)  # non-empty
 
 
 def test_symmetric_in_x_and_y(rs0):
