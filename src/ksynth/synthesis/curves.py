@@ -183,6 +183,7 @@ def locate_edges(
     squares: NDArray[np.intp],
     same_path: SamePath,
     refine: int = 16,
+    depth: int = 2,
 ) -> Crossings:
     """Locate the change of label along edges ``a0 → a1`` whose end labels are ``ma``, ``mb``.
 
@@ -193,7 +194,8 @@ def locate_edges(
     probes ``1e-6`` away (a vanishing segment makes the length vary like a square root,
     steeply but continuously), ``degenerate`` if the two sides' paths are the same path there, and ``cut``
     otherwise. An unresolved edge (two boundaries inside it) is sampled at ``refine + 1``
-    points and its sub-edges are located once more; what is still unresolved keeps kind -1.
+    points and its sub-edges are located again, ``depth`` levels deep; what is still
+    unresolved keeps kind -1.
     """
     n = len(a0)
     if n == 0:
@@ -254,9 +256,9 @@ def locate_edges(
     pts = a0 + t_rep[:, None] * (a1 - a0)
     out = Crossings(pts, kind, _bits(ma), _bits(mb), wa, wb, squares)
     bad = np.flatnonzero(~resolved)
-    if refine and len(bad):
+    if refine and depth and len(bad):
         out = _merge(out, _refine(lengths_segments, theta, a0[bad], a1[bad], squares[bad],
-                                  same_path, refine), keep=resolved)  # fmt: skip
+                                  same_path, refine, depth - 1), keep=resolved)  # fmt: skip
     return out
 
 
@@ -281,6 +283,7 @@ def _refine(
     squares: NDArray[np.intp],
     same_path: SamePath,
     m: int,
+    depth: int,
 ) -> Crossings:
     """Split unresolved edges at ``m + 1`` samples and locate the label changes between them."""
     t = np.linspace(0.0, 1.0, m + 1)
@@ -293,7 +296,7 @@ def _refine(
     e, k = np.nonzero(change)
     return locate_edges(
         lengths_segments, theta, p[e, k], p[e, k + 1], tm[e, k], tm[e, k + 1], squares[e],
-        same_path, refine=0,
+        same_path, refine=m, depth=depth,
     )  # fmt: skip
 
 
