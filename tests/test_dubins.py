@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ksynth import Path, dubins, se2, systems
@@ -55,6 +55,29 @@ def pose_error(a, b):
     dpos = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
     dth = np.abs(se2.wrap(a[..., 2] - b[..., 2]))
     return np.maximum(dpos, dth)
+
+
+def angle_error(a, b):
+    """|a - b| modulo 2π, without the ~4e-16 rounding of wrapping near 0."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return np.abs(d - TWO_PI * np.round(d / TWO_PI))
+
+
+def relative_end_error(end, start, goal, radius, length):
+    """End error in radii (position / ρ, heading in rad) over the allowed
+    ``1e-9 scale + 1e-15 (1 + L/ρ)`` plus the rounding of the input (<= 1 passes), where
+    ``scale = max(|Δp|/ρ, |Δθ|)`` is the size of the query; the ``L`` term is the
+    rounding of the path's own arcs (a loop of 2πρ around a tiny query)."""
+    start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    pos = np.abs(end[..., :2] - goal[..., :2]).max(axis=-1) / radius
+    err = np.maximum(pos, angle_error(end[..., 2], goal[..., 2]))
+    dp = np.hypot(goal[..., 0] - start[..., 0], goal[..., 1] - start[..., 1])
+    scale = np.maximum(dp / radius, angle_error(goal[..., 2], start[..., 2]))
+    coords = np.abs(start[..., :2]).sum(-1) + np.abs(goal[..., :2]).sum(-1)
+    headings = np.abs(start[..., 2]) + np.abs(goal[..., 2])
+    tol = 1e-9 * scale + 1e-15 * (1 + length / radius) + 2e-15 * coords / radius
+    return err / (tol + 2.5e-16 * headings)
 
 
 def ompl_distances(start, goal, radius):
@@ -123,7 +146,7 @@ def test_distance_equals_min_all_words_equals_shortest():
     assert sp.ties[np.arange(5000), sp.word].all()
     # the representative is the first tied word, ties are within the documented tolerance
     assert np.array_equal(sp.word, np.argmax(sp.ties, axis=-1))
-    tol = dubins.TIE_RTOL * (r + d)
+    tol = dubins.TIE_RTOL * d
     assert np.array_equal(sp.ties, lens <= (d + tol)[:, None])
     assert (np.abs(sp.segments.sum(-1) - d) <= tol).all()
 
@@ -150,10 +173,12 @@ def test_every_returned_path_reaches_the_goal():
     assert (sp.segments >= 0).all()
     end = simulate(s, sp.word, sp.segments, r)
     assert (pose_error(end, g) <= 1e-9 * (1 + sp.length)).all()
+    assert (relative_end_error(end, s, g, r, sp.length) <= 1).all()
     for i in range(0, n, 97):  # the Path objects themselves
         p = sp.path(i)
         assert p.length == pytest.approx(sp.length[i], abs=1e-9)
         assert pose_error(p.end(), g[i]) <= 1e-9 * (1 + p.length)
+        assert relative_end_error(p.end(), s[i], g[i], r[i], p.length) <= 1
         q = dubins.shortest_path(s[i], g[i], r[i])
         assert q == p
         assert q.word == p.word and q.meta == p.meta
@@ -172,6 +197,8 @@ def test_every_word_candidate_reaches_the_goal():
         assert ok.sum() > 100, WORDS[w]
         end = simulate(s[ok], np.full(ok.sum(), w), segs[ok, w], r[ok])
         assert (pose_error(end, g[ok]) <= 1e-9 * (1 + lens[ok, w])).all(), WORDS[w]
+        rel = relative_end_error(end, s[ok], g[ok], r[ok], lens[ok, w])
+        assert (rel <= 1).all(), WORDS[w]
         assert np.allclose(segs[ok, w].sum(-1), lens[ok, w], rtol=0, atol=1e-12)
     ccc = np.isfinite(lens[:, 4:])
     assert (segs[:, 4:, 1][ccc] >= np.pi * r[:, None].repeat(2, 1)[ccc] - 1e-12).all()
@@ -187,7 +214,7 @@ def test_agrees_with_ompl_on_random_pairs():
     r = rng.choice([0.25, 1.0, 1.7, 4.0], n)
     # add near-coincident pairs (OMPL is known to be wrong there) and close pairs
     m = 400
-    eps = 10.0 ** rng.uniform(-10, -7, m)  # above the 1e-12 ρ snapping tolerance
+    eps = 10.0 ** rng.uniform(-10, -7, m)  # far above the snapping tolerances
     phi = rng.uniform(0.2, TWO_PI - 0.2, m)
     g[:m] = s[:m] + np.column_stack(
         [eps * np.cos(s[:m, 2] + phi), eps * np.sin(s[:m, 2] + phi), 0 * eps]
@@ -273,6 +300,93 @@ def test_near_coincident_sideways():
             p = dubins.shortest_path((0, 0, 0), (0, side, 0), r)
             assert p.word == "LSL"
             assert pose_error(p.end(), (0, side, 0)) <= 1e-12
+
+
+# -- tiny queries: tolerances relative to the query (sizes in radii) -------------------------
+TINY_RADII = [1e-3, 1.0, 50.0, 1e3]
+TINY_SCALES = [1e-14, 1e-12, 1e-10, 1e-8, 1e-6]
+
+
+def agree(s, g, r):
+    """distance, shortest, all_words and shortest_path on one query: (d, tie names, path)."""
+    d = dubins.distance(s, g, r)
+    sp = dubins.shortest(s, g, r)
+    assert d == float(sp.length) == dubins.all_words(s, g, r).min()
+    p = dubins.shortest_path(s, g, r)
+    assert p.word == sp.path().word
+    assert p.length == pytest.approx(d, rel=dubins.TIE_RTOL + 1e-14, abs=1e-300)
+    assert relative_end_error(p.end(), s, g, r, p.length) <= 1
+    return d, sp.tie_names(), p
+
+
+def test_tiny_query_examples():
+    # each was answered by a path that missed the goal (absolute 1e-12 snapping)
+    r = 50.0
+    d, _, p = agree((0, 0, 0), (1e-12, 0, 0), r)  # was 0
+    assert d == 1e-12 and p.word == "S"
+    for side in (1e-11, -1e-11):  # was 0: one full turn plus the offset
+        d, ties, _ = agree((0, 0, 0), (0, side, 0), r)
+        assert d == pytest.approx(TWO_PI * r + 1e-11, rel=1e-15) and ties == ("LSL", "RSR")
+    # was 1e-10 ("LR", missing by 1e-12): 2e-14 radii to the side of 2e-12 radii ahead is
+    # beyond every short path (a path of length L deviates sideways by at most ~L²/2)
+    d, _, _ = agree((0, 0, 0), (1e-10, 1e-12, 0), r)
+    assert d > TWO_PI * r
+    d, ties, _ = agree((0, 0, 0), (0, 0, 1e-13), r)  # was 0
+    assert d == pytest.approx(TWO_PI * r, rel=1e-15) and "LRL" in ties
+
+
+@pytest.mark.parametrize("radius", TINY_RADII)
+@pytest.mark.parametrize("scale", TINY_SCALES)
+def test_tiny_degenerate_queries_are_exact(scale, radius):
+    r, x = radius, scale * radius
+    # straight ahead: |x|; straight behind: one full turn plus |x| (LSL = RSR)
+    d, _, p = agree((0, 0, 0), (x, 0, 0), r)
+    assert d == pytest.approx(x, rel=1e-14) and p.word == "S"
+    d, ties, _ = agree((0, 0, 0), (-x, 0, 0), r)
+    assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties[:2] == ("LSL", "RSR")
+    # sideways by x: LSL (or RSR) with a full turn, 2πρ + x
+    for side in (x, -x):
+        d, ties, p = agree((0, 0, 0), (0, side, 0), r)
+        assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties == ("LSL", "RSR")
+    # on a turning circle, 1 - cos a accurate and naive (0 for a < 1e-8): one arc a ρ
+    a = scale
+    for vers in (2 * math.sin(a / 2) ** 2, 1 - math.cos(a)):
+        for goal, word in (((r * math.sin(a), r * vers, a), "L"),
+                           ((r * math.sin(a), -r * vers, -a), "R")):  # fmt: skip
+            d, _, p = agree((0, 0, 0), goal, r)
+            assert d == pytest.approx(a * r, rel=1e-12) and p.word == word
+    # a turn in place by ±a: LRL (RLR) of arcs a/4, 2π - a/2, a/4 has length exactly 2π
+    for phi, word in ((a, "LRL"), (-a, "RLR")):
+        d, ties, _ = agree((0, 0, 0), (0, 0, phi), r)
+        assert d == pytest.approx(TWO_PI * r, rel=1e-14) and word in ties
+
+
+def test_tiny_queries_batch():
+    rng = np.random.default_rng(23)
+    for r in TINY_RADII:
+        for e in range(-14, 1):
+            n = 400
+            off = rng.uniform(-1, 1, (n, 3)) * 10.0 ** rng.uniform(e - 1, e, (n, 3))
+            off[:50, 1:] = 0
+            off[50:100, :2] = 0
+            off[100:150, [0, 2]] = 0
+            s = np.zeros((n, 3))
+            s[n // 2 :] = rng.uniform(-2, 2, (n - n // 2, 3)) * [r, r, 1]
+            g = s + off * [r, r, 1.0]
+            lens, segs = dubins._all_words_segments(s, g, r)
+            d = dubins.distance(s, g, r)
+            sp = dubins.shortest(s, g, r)
+            assert np.array_equal(d, lens.min(-1)) and np.array_equal(d, sp.length)
+            assert np.array_equal(sp.ties, lens <= (d * (1 + dubins.TIE_RTOL))[:, None])
+            end = simulate(s, sp.word, sp.segments, r)
+            assert (relative_end_error(end, s, g, r, d) <= 1).all()
+            for w in range(6):
+                ok = np.isfinite(lens[:, w])
+                end = simulate(s[ok], np.full(ok.sum(), w), segs[ok, w], r)
+                assert (relative_end_error(end, s[ok], g[ok], r, lens[ok, w]) <= 1).all()
+            coords = np.abs(s[:, :2]).sum(-1) + np.abs(g[:, :2]).sum(-1)
+            euclid = np.hypot(*(g[:, :2] - s[:, :2]).T)
+            assert (d >= euclid * (1 - 1e-12) - 1e-15 * r - 2e-15 * coords).all()
 
 
 def test_heading_wraparound():
@@ -378,17 +492,40 @@ angle = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 pose = st.tuples(st.one_of(coord, small), st.one_of(coord, small), angle)
 
 
-@given(pose, pose, st.floats(1e-3, 1e3))
-def test_fuzz_finite_inputs(s, g, r):
+def check_query(s, g, r):
+    """The documented properties of one query, with tolerances relative to its size."""
     d = dubins.distance(s, g, r)
     lens = dubins.all_words(s, g, r)
     sp = dubins.shortest(s, g, r)
     assert math.isfinite(d) and d >= 0
     assert not np.isnan(lens).any() and d == lens.min() == sp.length
     euclid = math.hypot(g[0] - s[0], g[1] - s[1])
-    assert d >= euclid * (1 - 1e-12) - 1e-9 * r
+    coords = abs(s[0]) + abs(s[1]) + abs(g[0]) + abs(g[1])
+    assert d >= euclid * (1 - 1e-12) - 1e-15 * r - 2e-15 * coords
     end = simulate(np.array(s), sp.word, sp.segments, r)
-    assert pose_error(end, np.array(g)) <= 1e-9 * (1 + d) + 1e-12 * euclid
+    assert relative_end_error(end, s, g, r, d) <= 1
+    p = dubins.shortest_path(s, g, r)
+    assert p.word == sp.path().word
+    assert p.length == pytest.approx(d, rel=dubins.TIE_RTOL + 1e-14, abs=1e-300)
+    assert relative_end_error(p.end(), s, g, r, p.length) <= 1
+
+
+@given(pose, pose, st.floats(1e-3, 1e3))
+def test_fuzz_finite_inputs(s, g, r):
+    check_query(s, g, r)
+
+
+# tiny queries: offsets m * 10^e, e in [-14, 0], in radii
+_mantissa = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
+_offset = st.builds(lambda m, e: m * 10.0**e, _mantissa, st.integers(-14, 0)) | st.just(0.0)
+_small = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
+_start = st.just((0.0, 0.0, 0.0)) | st.tuples(_small, _small, _small)
+
+
+@settings(max_examples=3000)
+@given(_start, st.tuples(_offset, _offset, _offset), st.floats(1e-3, 1e3))
+def test_fuzz_tiny_queries(s, off, r):
+    check_query(s, (s[0] + off[0] * r, s[1] + off[1] * r, s[2] + off[2]), r)
 
 
 @given(st.lists(pose, min_size=1, max_size=20), st.floats(1e-3, 1e3))

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ksynth import PathBatch, reeds_shepp, se2, systems
@@ -37,7 +37,39 @@ def _random_queries(rng, n, box=5.0, radii=(0.3, 1.0, 2.5)):
 def _end_error(end, goal):
     """Largest of the position error and the wrapped heading error."""
     pos = np.abs(end[..., :2] - goal[..., :2]).max(axis=-1)
-    return np.maximum(pos, np.abs(_wrap(end[..., 2] - goal[..., 2])))
+    return np.maximum(pos, _angle_error(end[..., 2], goal[..., 2]))
+
+
+def _angle_error(a, b):
+    """|a - b| modulo 2π, without the rounding of ``_wrap`` (which is ~4e-16 near 0)."""
+    d = np.asarray(a, dtype=float) - np.asarray(b, dtype=float)
+    return np.abs(d - 2 * np.pi * np.round(d / (2 * np.pi)))
+
+
+def _scale(start, goal, radius):
+    """Size of the query in radii, max(|Δp|/ρ, |Δθ|): a lower bound on every length/ρ."""
+    start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    dp = np.hypot(goal[..., 0] - start[..., 0], goal[..., 1] - start[..., 1])
+    return np.maximum(dp / radius, _angle_error(goal[..., 2], start[..., 2]))
+
+
+def _relative_end_error(end, start, goal, radius, length=0.0):
+    """End error in radii (position / ρ, heading in rad) over the allowed error
+    ``1e-9 scale + 1e-15 (1 + L/ρ)``, plus the rounding of the input coordinates; <= 1
+    passes. The ``L`` term (the rounding of a long path's own arcs) is for candidates and
+    Dubins loops; a returned Reeds–Shepp path of a small query is much shorter than ρ."""
+    start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    pos = np.abs(end[..., :2] - goal[..., :2]).max(axis=-1) / radius
+    err = np.maximum(pos, _angle_error(end[..., 2], goal[..., 2]))
+    coords = np.abs(start[..., :2]).sum(-1) + np.abs(goal[..., :2]).sum(-1)
+    headings = np.abs(start[..., 2]) + np.abs(goal[..., 2])
+    tol = (
+        1e-9 * _scale(start, goal, radius)
+        + 1e-15 * (1 + np.asarray(length) / radius)
+        + 2e-15 * coords / radius
+        + 2.5e-16 * headings
+    )
+    return err / tol
 
 
 def _simulate(start, letters_per_query, segments, radius):
@@ -74,6 +106,12 @@ def test_word_table():
     cusps = [w.count("|") for w in rs.WORDS]
     assert cusps[:8] == [0] * 8  # CSC has no cusp; C|C|C has two
     assert all(c == 2 for c in cusps[8:12])
+    # the kernel simulates clamped candidates with its own curvature table: the same words
+    from ksynth import _reeds_shepp_kernels as kern
+
+    for k, letters in enumerate(rs.LETTERS):
+        kappa = [{"L": 1.0, "S": 0.0, "R": -1.0}[c] for c in letters]
+        assert kern.KAPPA[k].tolist() == kappa + [0.0] * (5 - len(letters)), rs.WORDS[k]
 
 
 # --- every path reaches its goal ------------------------------------------------------
@@ -86,14 +124,17 @@ def test_shortest_paths_reach_goal():
     letters = [rs.LETTERS[w] for w in sp.word]
     end = _simulate(start, letters, sp.segments, radius)
     assert np.all(_end_error(end, goal) <= 1e-9 * (1 + sp.length))
+    # relative to the size of the query (the absolute form above hides tiny misses)
+    assert np.all(_relative_end_error(end, start, goal, radius) <= 1)
     # the representative's segments sum to the optimum, within the tie tolerance
-    assert np.all(np.abs(np.abs(sp.segments).sum(-1) - sp.length) <= 1e-9 * (1 + sp.length))
+    seg_sum = np.abs(sp.segments).sum(-1)
+    assert np.all(np.abs(seg_sum - sp.length) <= rs.TIE_RTOL * sp.length)
     # Path objects: the exact flow of Path.end()
     for i in range(0, 3000, 150):
         p = sp.path(i)
-        assert np.all(_end_error(p.end(), goal[i]) <= 1e-9 * (1 + p.length))
+        assert _relative_end_error(p.end(), start[i], goal[i], radius[i]) <= 1
         q = rs.shortest_path(start[i], goal[i], radius[i])
-        assert np.all(_end_error(q.end(), goal[i]) <= 1e-9 * (1 + q.length))
+        assert _relative_end_error(q.end(), start[i], goal[i], radius[i]) <= 1
         assert q.length == pytest.approx(sp.length[i], rel=1e-12, abs=1e-12)
         assert q.meta["word"] == rs.WORDS[sp.word[i]]
 
@@ -116,6 +157,8 @@ def test_every_candidate_reaches_goal():
     end = _simulate(start[qi], [rs.LETTERS[w] for w in wi], s, radius[qi])
     err = _end_error(end, goal[qi])
     assert np.all(err <= 1e-9 * (1 + lens[qi, wi])), err.max()
+    rel = _relative_end_error(end, start[qi], goal[qi], radius[qi], lens[qi, wi])
+    assert np.all(rel <= 1), rel.max()
     assert np.all(segs[~feasible] == 0)
 
 
@@ -130,8 +173,8 @@ def test_distance_is_min_of_words():
     sp = rs.shortest(start, goal, radius)
     assert np.array_equal(d, lens.min(-1))
     assert np.array_equal(d, sp.length)
-    # the tie mask is exactly the words within the documented tolerance
-    tol = rs.TIE_RTOL * (radius + d)
+    # the tie mask is exactly the words within the documented (relative) tolerance
+    tol = rs.TIE_RTOL * d
     assert np.array_equal(sp.ties, lens <= (d + tol)[:, None])
     # the representative is the first tied word
     assert np.array_equal(sp.word, sp.ties.argmax(-1))
@@ -346,6 +389,139 @@ def test_large_coordinates():
         assert _end_error(p.end(), sp.goal[i]) <= 1e-8
 
 
+# --- tiny queries: tolerances relative to the query -------------------------------------
+# The feasibility margins are absolute (radians, radii) while a query can be far smaller;
+# a clamped candidate must then be checked against the goal. Sizes below are in radii.
+
+TINY_RADII = [1e-3, 1.0, 50.0, 1e3]
+TINY_SCALES = [1e-14, 1e-12, 1e-10, 1e-8, 1e-6]
+
+
+def _agree(start, goal, radius):
+    """distance, shortest, all_words and shortest_path on one query; returns (d, path)."""
+    d = rs.distance(start, goal, radius)
+    sp = rs.shortest(start, goal, radius)
+    assert d == float(sp.length) == rs.all_words(start, goal, radius).min()
+    p = rs.shortest_path(start, goal, radius)
+    assert p.meta["word"] == rs.WORDS[int(sp.word)]
+    assert p.length == pytest.approx(d, rel=rs.TIE_RTOL + 1e-14, abs=1e-300)
+    assert _relative_end_error(p.end(), start, goal, radius) <= 1
+    return d, p
+
+
+def test_tiny_query_examples():
+    # the goal 1e-10 straight ahead at radius 50 (was 4.999e-11: a clamped L+R+|L-R- that
+    # missed the heading by 1e-12 rad, below the absolute endpoint tolerance)
+    d, p = _agree((0, 0, 0), (1e-10, 0, 0), 50.0)
+    assert d == 1e-10 and p.names == ("S+",) and p.length == 1e-10
+    # a turn in place by 1e-10 at radius 1 (shortest_path was 1.5e-10: every word within
+    # an absolute 1e-10 tied): |dθ/ds| <= 1/ρ bounds every path below by ρ|Δθ|, and the
+    # C|C|C path whose three arcs all turn counter-clockwise reaches it
+    d, p = _agree((0, 0, 0), (0, 0, 1e-10), 1.0)
+    assert d == pytest.approx(1e-10, rel=1e-14)
+    assert p.meta["word"] == "L+ | R- | L+" and p.length == pytest.approx(1e-10, rel=1e-14)
+
+
+@pytest.mark.parametrize("radius", TINY_RADII)
+@pytest.mark.parametrize("scale", TINY_SCALES)
+def test_tiny_straight_line_is_exact(scale, radius):
+    x = scale * radius
+    for goal, name in (((x, 0.0, 0.0), "S+"), ((-x, 0.0, 0.0), "S-")):
+        d, p = _agree((0, 0, 0), goal, radius)
+        assert d == pytest.approx(x, rel=1e-14)
+        assert p.names == (name,) and p.length == pytest.approx(x, rel=1e-14)
+    # in a rotated and translated frame: exact up to the rounding of the coordinates
+    g = np.array([3.0 * radius, -2.0 * radius, 0.7])
+    for sign in (1.0, -1.0):
+        goal = g + sign * x * np.array([math.cos(0.7), math.sin(0.7), 0.0])
+        d, _ = _agree(g, goal, radius)
+        assert d == pytest.approx(x, rel=1e-9, abs=1e-14 * radius)
+
+
+@pytest.mark.parametrize("radius", TINY_RADII)
+@pytest.mark.parametrize("scale", TINY_SCALES)
+def test_tiny_single_arc_is_exact(scale, radius):
+    # the goal on a turning circle, 1 - cos a computed accurately (2 sin²(a/2)) and
+    # naively (0 for a < 1e-8: the goal is then off the circle by ~a²/2, below 5e-16 ρ)
+    r, a = radius, scale
+    s = math.sin(a)
+    for vers in (2 * math.sin(a / 2) ** 2, 1 - math.cos(a)):
+        for goal in ([r * s, r * vers, a], [r * s, -r * vers, -a], [-r * s, r * vers, -a],
+                     [-r * s, -r * vers, a]):  # fmt: skip
+            d, p = _agree((0, 0, 0), tuple(goal), r)
+            assert d == pytest.approx(a * r, rel=1e-12)
+            assert len(p) == 1 and p.length == pytest.approx(a * r, rel=1e-12)
+
+
+@pytest.mark.parametrize("radius", TINY_RADII)
+@pytest.mark.parametrize("scale", TINY_SCALES)
+def test_tiny_turn_in_place(scale, radius):
+    # ρ|Δθ| is a lower bound; L+ | R- | L+ with t = v = φ/2 - asin(sin(φ/2)/2) and
+    # u = -2 asin(sin(φ/2)/2) closes the position and turns counter-clockwise throughout,
+    # so it attains the bound (its mirror R- | L+ | R- too)
+    for phi in (scale, -scale):
+        d, p = _agree((0, 0, 0), (0.0, 0.0, phi), radius)
+        assert d == pytest.approx(scale * radius, rel=1e-12)
+        h = math.asin(math.sin(abs(phi) / 2) / 2)
+        t = radius * (abs(phi) / 2 - h)
+        assert len(p) == 3
+        np.testing.assert_allclose(p.durations, [t, 2 * radius * h, t], rtol=1e-9)
+
+
+def test_tiny_queries_batch():
+    # random tiny queries at every radius and scale, some exactly on an axis: all entry
+    # points agree, the optimum and every candidate reach the goal relative to the query,
+    # the lower bounds hold, and the metric is symmetric
+    rng = np.random.default_rng(21)
+    for radius in TINY_RADII:
+        for e in range(-14, 1):
+            n = 400
+            off = rng.uniform(-1, 1, (n, 3)) * 10.0 ** rng.uniform(e - 1, e, (n, 3))
+            off[:50, 1:] = 0  # straight ahead/behind
+            off[50:100, :2] = 0  # turn in place
+            off[100:150, [0, 2]] = 0  # sideways
+            start = np.zeros((n, 3))
+            start[n // 2 :] = rng.uniform(-2, 2, (n - n // 2, 3)) * [radius, radius, 1]
+            goal = start + off * [radius, radius, 1.0]
+            lens, segs = rs._all_words_segments(start, goal, radius)
+            d = rs.distance(start, goal, radius)
+            sp = rs.shortest(start, goal, radius)
+            assert np.array_equal(d, lens.min(-1)) and np.array_equal(d, sp.length)
+            assert np.array_equal(sp.ties, lens <= (d * (1 + rs.TIE_RTOL))[:, None])
+            assert np.all(np.abs(np.abs(sp.segments).sum(-1) - d) <= rs.TIE_RTOL * d)
+            rad = np.full(n, radius)
+            end = _simulate(start, [rs.LETTERS[w] for w in sp.word], sp.segments, rad)
+            assert np.all(_relative_end_error(end, start, goal, radius) <= 1)
+            qi, wi = np.nonzero(np.isfinite(lens))
+            end = _simulate(start[qi], [rs.LETTERS[w] for w in wi], segs[qi, wi], rad[qi])
+            rel = _relative_end_error(end, start[qi], goal[qi], radius, lens[qi, wi])
+            assert np.all(rel <= 1), (radius, e, rel.max())
+            coords = np.abs(start[:, :2]).sum(-1) + np.abs(goal[:, :2]).sum(-1)
+            slack = 1e-15 * radius + 2e-15 * coords
+            euclid = np.hypot(*(goal[:, :2] - start[:, :2]).T)
+            assert np.all(d >= euclid * (1 - 1e-12) - slack)
+            turn = _angle_error(goal[:, 2], start[:, 2])
+            assert np.all(d >= radius * turn * (1 - 1e-12) - slack - 1e-15 * radius)
+            back = rs.distance(goal, start, radius)
+            np.testing.assert_allclose(back, d, rtol=1e-9, atol=1e-15 * radius + slack.max())
+
+
+def test_tiny_scaling_converges():
+    # near the start the car looks like its nilpotent approximation: d(λx, λ²y, λφ)/λ
+    # converges as λ -> 0 (here by O(λ²)). Lengths of small queries are thus accurate
+    # relative to themselves, not only to ρ (with 1 - cos φ rounded near 1 this broke
+    # down by 8 % at λ = 1e-6)
+    rng = np.random.default_rng(22)
+    q = rng.uniform(-1, 1, (3000, 3))
+    q[:, 1] = np.where(np.abs(q[:, 1]) < 1e-3, 1e-3, q[:, 1])
+    prev = None
+    for lam in (1e-4, 1e-5, 1e-6):
+        f = rs.distance(np.zeros(3), q * [lam, lam * lam, lam]) / lam
+        if prev is not None:
+            np.testing.assert_allclose(f, prev, rtol=1e-6)
+        prev = f
+
+
 # --- metric properties -----------------------------------------------------------------
 
 
@@ -414,19 +590,51 @@ pose = st.tuples(coord, coord, coord) | st.tuples(small, small, small)
 radii = st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False)
 
 
-@given(pose, pose, radii)
-def test_fuzz(start, goal, radius):
+def _check_query(start, goal, radius):
+    """Every documented property of one query, with tolerances relative to its size."""
     d = rs.distance(start, goal, radius)
     assert math.isfinite(d) and d >= 0.0
-    scale = 1.0 + max(map(abs, start + goal))
+    sp = rs.shortest(start, goal, radius)
+    lens = rs.all_words(start, goal, radius)
+    assert d == float(sp.length) == lens.min()  # bit for bit
+    # never shorter than the two lower bounds, up to rounding of the input and the floor
+    coords = sum(map(abs, start[:2] + goal[:2]))
+    slack = 1e-15 * radius + 2e-15 * coords
     euclid = math.hypot(goal[0] - start[0], goal[1] - start[1])
-    assert d >= euclid * (1 - 1e-12) - 1e-12 * scale
-    turn = abs(float(_wrap(goal[2] - start[2])))
-    assert d >= radius * turn * (1 - 1e-9) - 1e-9 * radius
+    assert d >= euclid * (1 - 1e-12) - slack
+    turn = float(_angle_error(goal[2], start[2]))
+    assert d >= radius * turn * (1 - 1e-12) - slack - 2.5e-16 * radius * (
+        abs(start[2]) + abs(goal[2])
+    )
+    # shortest_path is the representative word of shortest(), and ends at the goal
     p = rs.shortest_path(start, goal, radius)
-    assert p.length == pytest.approx(d, rel=1e-9, abs=1e-12 * scale)
-    err = _end_error(p.end(), np.array(goal))
-    assert err <= 1e-9 * (radius + p.length) + 1e-14 * scale
+    assert p.meta["word"] == rs.WORDS[int(sp.word)]
+    assert p.length == pytest.approx(d, rel=rs.TIE_RTOL + 1e-14, abs=1e-300)
+    assert _relative_end_error(p.end(), start, goal, radius) <= 1
+    assert _relative_end_error(sp.path().end(), start, goal, radius) <= 1
+
+
+@given(pose, pose, radii)
+def test_fuzz(start, goal, radius):
+    _check_query(start, goal, radius)
+
+
+# tiny queries: offsets m * 10^e, e in [-14, 0], in radii; the start at the origin, at
+# small coordinates or with a large heading
+_mantissa = st.floats(-10, 10, allow_nan=False, allow_infinity=False)
+_offset = st.builds(lambda m, e: m * 10.0**e, _mantissa, st.integers(-14, 0)) | st.just(0.0)
+_start = st.just((0.0, 0.0, 0.0)) | st.tuples(small, small, small)
+
+
+@settings(max_examples=3000)
+@given(_start, st.tuples(_offset, _offset, _offset), radii)
+def test_fuzz_tiny_queries(start, offset, radius):
+    goal = (
+        start[0] + offset[0] * radius,
+        start[1] + offset[1] * radius,
+        start[2] + offset[2],
+    )
+    _check_query(start, goal, radius)
 
 
 @given(st.lists(pose, min_size=1, max_size=8), radii)

@@ -18,11 +18,20 @@ circles have centres ``(0, ±1)``; the goal's have centres ``(x ∓ sin θ, y ±
   than π, the only one that can be optimal); RLR ``t = π/2 + A - γ``,
   ``q = γ + A + π/2 - θ``; LRL ``t = γ + A + π/2``, ``q = θ - γ + A + π/2``.
 
-Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle within
-``ANG_TOL`` of 0 or of 2π is snapped to 0, and a straight segment between two circles
-that coincide to ``LEN_TOL`` (relative to the query's size) is treated as absent. These
-two rules make the degenerate queries exact (start = goal, goal on a turning circle,
-goal straight ahead) at an endpoint error of order ``1e-12`` radius.
+Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle close to 0
+or 2π is snapped to 0, and a straight segment between two circles that coincide to
+their rounding error (``1e-15`` of the query's size and coordinates, at least
+``LEN_ATOL``) is treated as absent. These two rules make the degenerate queries exact
+(start = goal, goal on a turning circle, goal straight ahead). "Close" is relative to
+the query: an arc is snapped by at most ``ANG_TOL``, and only by as much as moves the end
+point by ``END_RTOL · scale + END_ATOL`` (half of it for each of the two arcs; a change
+δ of the first arc rotates the end about the start's circle centre, by at most
+``δ (1 + |goal|)``, of the last about the goal's, by ``δ``), ``scale = max(|Δp|, |Δθ|)``
+(radii) being a lower bound on every path's length. So a query smaller than the
+tolerances is not answered by a path that misses it. The goal heading is kept in
+``[-π, π)`` and ``1 - cos θ`` is computed as ``sin²θ / (1 + cos θ)`` where ``cos θ > 0``,
+and ``|w|² - 4`` of the inner-tangent vectors ``w`` from the same-side vectors, so a
+small query keeps its relative precision.
 
 Speed. The per-query code is branch-free (selects only) and calls no libm function: sine,
 cosine and arctangent are the polynomials below, accurate to 1–2 ulp, so LLVM
@@ -44,11 +53,17 @@ HALF_PI = 0.5 * math.pi
 QUARTER_PI = 0.25 * math.pi
 PI = math.pi
 INF = math.inf
-#: Angles (radians) within this of 0 or 2π count as 0.
+#: Largest angle (radians) from 0 or 2π that an arc is snapped to 0 by; smaller where
+#: the snap would move the end point by more than ``END_RTOL * scale + END_ATOL``.
 ANG_TOL = 1e-12
-#: Lengths (in radii, relative to ``1 + max(|x|, |y|)``) below this count as 0.
-LEN_TOL = 1e-12
-#: Relative tie tolerance on normalised lengths: ``L_w <= L* + TIE_RTOL (1 + L*)``.
+#: A snapped path ends within ``END_RTOL * scale + END_ATOL`` (radii and radians, plus
+#: the rounding of the input) of the goal, ``scale = max(|Δp|/ρ, |Δθ|)``.
+END_RTOL = 1e-12
+END_ATOL = 8e-16
+#: Absolute floor (radii) of the rounding error of the circle-centre vectors: circles
+#: closer than their rounding error coincide.
+LEN_ATOL = 5e-16
+#: Relative tie tolerance on lengths: ``L_w <= L* (1 + TIE_RTOL)``.
 TIE_RTOL = 1e-10
 
 # sin/cos: Cody–Waite reduction by π/2 (π/2 split into two 30-bit parts and a remainder,
@@ -152,81 +167,100 @@ def _acos01(c):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _mod(a):  # pragma: no cover - compiled
-    """``a`` reduced to ``[0, 2π)``, snapped to 0 within ANG_TOL of 0 or 2π."""
+def _snap(a, thr):  # pragma: no cover - compiled
+    """``a`` reduced to ``[0, 2π)``, taken as 0 within ``thr`` of 0 or 2π."""
     r = a - TWO_PI * np.floor(a * INV_TWO_PI)
-    return 0.0 if (r < ANG_TOL) | (r > TWO_PI - ANG_TOL) else r
+    return 0.0 if (r < thr) | (r > TWO_PI - thr) else r
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
-    """Goal in the start frame, unit radius: ``(x, y, θ)``, θ in [0, 2π)."""
+    """Goal in the start frame, unit radius: ``(x, y, θ, eps)``, θ in [-π, π) (not
+    reduced to [0, 2π), so that a small negative heading keeps its relative precision),
+    ``eps`` the absolute rounding error of the three (from the size of the coordinates,
+    and of the heading difference where it must be reduced)."""
     s, c = _sincos(t0)
     dx = x1 - x0
     dy = y1 - y0
     x = (c * dx + s * dy) / rho
     y = (c * dy - s * dx) / rho
-    return x, y, _mod(t1 - t0)
+    d = t1 - t0
+    th = d - TWO_PI * np.floor((d + PI) * INV_TWO_PI)
+    eps = 1e-15 * (abs(x0) + abs(y0) + abs(x1) + abs(y1)) / rho
+    eps += 1e-15 * abs(d) if abs(d) > PI else 0.0
+    return x, y, th, eps
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _inner_p(d):  # pragma: no cover - compiled
-    return math.sqrt(max((d - 2.0) * (d + 2.0), 0.0))
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _words(x, y, th):  # pragma: no cover - compiled
+def _words(x, y, th, eps):  # pragma: no cover - compiled
     """All six words at unit radius: 18 segment lengths ``(t, p, q)`` in WORDS order and
-    6 lengths (inf for an infeasible word)."""
+    6 lengths (inf for an infeasible word). ``eps`` is the rounding error of the input
+    (see :func:`_local`)."""
     st, ct = _sincos(th)
-    tol = LEN_TOL * (1.0 + max(abs(x), abs(y)))
+    # 1 - cos θ without cancellation (sin²θ / (1 + cos θ) where cos θ > 0)
+    vers = (st * st / (1.0 + ct)) if ct > 0.0 else (1.0 - ct)
+    g = math.sqrt(x * x + y * y)
+    # the size of the query (a lower bound on every path's length) and how close to the
+    # goal a path must end
+    scale = max(g, abs(th))
+    tol_end = END_RTOL * scale + END_ATOL + eps
+    # snapping the first arc by δ moves the end by at most δ (1 + |g|) (a rotation about
+    # the start's circle centre), snapping the last arc by at most δ (about the goal's)
+    thr_t = min(ANG_TOL, tol_end / (2.0 * (1.0 + g)))
+    thr_q = min(ANG_TOL, 0.5 * tol_end)
+    # rounding error of the circle-centre vectors, and the margin of the tests on them
+    erel = eps + 1e-15 * (abs(x) + abs(y) + abs(st) + vers)
+    tol = erel + LEN_ATOL
     vlx = x - st  # goal L centre - start L centre (0, 1)
-    vly = y + ct - 1.0
+    vly = y - vers
     vrx = x + st  # goal R centre - start R centre (0, -1)
-    vry = y - ct + 1.0
-    wlry = y - ct - 1.0  # (vrx, wlry): goal R centre - start L centre
-    wrly = y + ct + 1.0  # (vlx, wrly): goal L centre - start R centre
+    vry = y + vers
+    wlry = vry - 2.0  # (vrx, wlry): goal R centre - start L centre
+    wrly = vly + 2.0  # (vlx, wrly): goal L centre - start R centre
     dl = math.sqrt(vlx * vlx + vly * vly)
     dr = math.sqrt(vrx * vrx + vry * vry)
-    dlr = math.sqrt(vrx * vrx + wlry * wlry)
-    drl = math.sqrt(vlx * vlx + wrly * wrly)
+    # |w|^2 - 4 of the inner-tangent vectors without cancellation, and its rounding error
+    # (from the components, not the rounded norms: exact where they are, as on a grid)
+    dlr2 = vrx * vrx + vry * (vry - 4.0)
+    elr = (2.0 * dr + 4.0) * erel + 1e-15 * (dr * dr + 4.0 * abs(vry))
+    drl2 = vlx * vlx + vly * (vly + 4.0)
+    erl = (2.0 * dl + 4.0) * erel + 1e-15 * (dl * dl + 4.0 * abs(vly))
     gl = _atan2(vly, vlx)
     gr = _atan2(vry, vrx)
-    rth = _mod(-th)
     # LSL: when the L circles coincide the path is one arc of θ
     deg = dl <= tol
-    t0 = th if deg else _mod(gl)
+    t0 = _snap(th, thr_t) if deg else _snap(gl, thr_t)
     p0 = 0.0 if deg else dl
-    q0 = 0.0 if deg else _mod(th - gl)
+    q0 = 0.0 if deg else _snap(th - gl, thr_q)
     # RSR
     deg = dr <= tol
-    t1 = rth if deg else _mod(-gr)
+    t1 = _snap(-th, thr_t) if deg else _snap(-gr, thr_t)
     p1 = 0.0 if deg else dr
-    q1 = 0.0 if deg else _mod(gr - th)
-    # LSR
-    p2 = _inner_p(dlr)
+    q1 = 0.0 if deg else _snap(gr - th, thr_q)
+    # LSR (circles tangent to within the rounding of |w|² - 4: no straight segment)
+    p2 = math.sqrt(dlr2) if dlr2 > elr else 0.0
     psi = _atan2(wlry * p2 + 2.0 * vrx, vrx * p2 - 2.0 * wlry)
-    t2 = _mod(psi)
-    q2 = _mod(psi - th)
+    t2 = _snap(psi, thr_t)
+    q2 = _snap(psi - th, thr_q)
     # RSL
-    p3 = _inner_p(drl)
+    p3 = math.sqrt(drl2) if drl2 > erl else 0.0
     psi = _atan2(wrly * p3 - 2.0 * vlx, vlx * p3 + 2.0 * wrly)
-    t3 = _mod(-psi)
-    q3 = _mod(th - psi)
+    t3 = _snap(-psi, thr_t)
+    q3 = _snap(th - psi, thr_q)
     # RLR
     a = _acos01(min(dr * 0.25, 1.0))
-    t4 = _mod(HALF_PI + a - gr)
+    t4 = _snap(HALF_PI + a - gr, thr_t)
     p4 = PI + 2.0 * a
-    q4 = _mod(gr + a + HALF_PI - th)
+    q4 = _snap(gr + a + HALF_PI - th, thr_q)
     # LRL
     a = _acos01(min(dl * 0.25, 1.0))
-    t5 = _mod(gl + a + HALF_PI)
+    t5 = _snap(gl + a + HALF_PI, thr_t)
     p5 = PI + 2.0 * a
-    q5 = _mod(th - gl + a + HALF_PI)
+    q5 = _snap(th - gl + a + HALF_PI, thr_q)
     len0 = t0 + p0 + q0
     len1 = t1 + p1 + q1
-    len2 = (t2 + p2 + q2) if dlr >= 2.0 - tol else INF
-    len3 = (t3 + p3 + q3) if drl >= 2.0 - tol else INF
+    len2 = (t2 + p2 + q2) if dlr2 >= -elr else INF
+    len3 = (t3 + p3 + q3) if drl2 >= -erl else INF
     len4 = (t4 + p4 + q4) if dr <= 4.0 + tol else INF
     len5 = (t5 + p5 + q5) if dl <= 4.0 + tol else INF
     return (
@@ -245,7 +279,7 @@ def _min6(lens):  # pragma: no cover - compiled
 def _pick(lens):  # pragma: no cover - compiled
     """Best normalised length, tie bits (bit w: word w tied), representative (first tied)."""
     best = _min6(lens)
-    lim = best + TIE_RTOL * (1.0 + best)
+    lim = best + TIE_RTOL * best
     bits = 0
     rep = 5
     for w in range(5, -1, -1):
@@ -319,8 +353,8 @@ def batch_kernel(
         x0, y0, t0, x1, y1, t1, rr = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
         for j in range(m):
             r = rr[j]
-            x, y, th = _local(x0[j], y0[j], t0[j], x1[j], y1[j], t1[j], r)
-            sg, ln = _words(x, y, th)
+            x, y, th, e = _local(x0[j], y0[j], t0[j], x1[j], y1[j], t1[j], r)
+            sg, ln = _words(x, y, th, e)
             if mode == DISTANCE:
                 length[b0 + j] = _min6(ln) * r
             elif mode == ALL_WORDS:
@@ -363,8 +397,8 @@ def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
 
     The same operations as :func:`batch_kernel`, so the same numbers to the last bit.
     """
-    x, y, th = _local(x0, y0, t0, x1, y1, t1, r)
-    sg, ln = _words(x, y, th)
+    x, y, th, e = _local(x0, y0, t0, x1, y1, t1, r)
+    sg, ln = _words(x, y, th, e)
     best, bits, rep = _pick(ln)
     return (
         rep,

@@ -20,22 +20,31 @@ Conventions (references §0.1)
 
 Exactness
 ---------
-Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle within
-:data:`ANG_TOL` (``1e-12`` rad) of 0 or 2π is taken as 0, and a straight segment between
-turning circles that coincide to ``1e-12 ρ (1 + |q|/ρ)`` is taken as absent. So start =
-goal gives 0, a goal on the start's turning circle gives exactly the arc, and the goal
-straight ahead gives ``|x|``, while the endpoint moves by at most about ``1e-12 ρ``. The
-Dubins distance is discontinuous (references §5.3): a goal ``1e-9`` to the side of the
-start costs about ``2πρ``; it is not rounded to the straight-line distance.
+Arc lengths are heading differences reduced to ``[0, 2π)``; a reduced angle close to 0 or
+2π is taken as 0, and a straight segment between turning circles that coincide to their
+rounding error (``1e-15`` times the size of the query and of its coordinates, in radii,
+but at least ``5e-16 ρ``) is taken as absent. So start = goal gives 0, a goal on the
+start's turning circle gives exactly the arc, and the goal straight ahead gives ``|x|``.
+"Close" is relative to the query: an arc is snapped only by up to :data:`ANG_TOL`
+(``1e-12`` rad) and only as far as moves the end point by at most ``1e-12 s + 8e-16 ρ``
+(plus the rounding of the input coordinates), ``s = max(|Δp|, ρ |Δθ|)`` the size of the
+query, so a tiny query is not answered by a path that misses it. The circle-centre
+vectors use ``1 - cos θ = sin²θ / (1 + cos θ)`` and the inner tangents ``|w|² - 4``
+without cancellation, so their rounding, too, is relative to the query. Every returned
+path ends within about ``1e-9 s + 1e-15 (ρ + L)`` of the goal (``L`` its length: a loop
+of ``2πρ`` carries the rounding of its arcs). The Dubins distance is discontinuous
+(references §5.3): a goal ``1e-9 ρ`` (or ``1e-14 ρ``) to the side of the start costs about
+``2πρ``, and so does a turn in place by a tiny angle; they are not rounded to the
+straight-line distance.
 
 Ties
 ----
-Word ``w`` is tied when its length ``L_w`` satisfies ``L_w <= L* + TIE_RTOL (ρ + L*)``
-with :data:`TIE_RTOL` ``= 1e-10`` (that is ``1e-10 (1 + L*/ρ)`` in radii). All tied words
-are reported in ``ShortestPaths.ties``; the representative ``word`` is the first tied
-word in :data:`WORDS` order. ``length`` is the minimum over the words (the same number
-:func:`distance` returns); ``segments`` are those of the representative, whose sum
-differs from ``length`` by at most the tie tolerance.
+Word ``w`` is tied when its length ``L_w`` satisfies ``L_w <= L* (1 + TIE_RTOL)`` with
+:data:`TIE_RTOL` ``= 1e-10`` (relative, so that the words of a tiny query are not all
+tied). All tied words are reported in ``ShortestPaths.ties``; the representative ``word``
+is the first tied word in :data:`WORDS` order. ``length`` is the minimum over the words
+(the same number :func:`distance` returns); ``segments`` are those of the representative,
+whose sum differs from ``length`` by at most the tie tolerance.
 
 Examples
 --------
@@ -76,7 +85,7 @@ __all__ = [
 
 #: The six Dubins words, in the order of the word codes and of :func:`all_words`.
 WORDS: tuple[str, ...] = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
-#: Relative tie tolerance: ``L_w <= L* + TIE_RTOL * (radius + L*)`` counts as tied.
+#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied.
 TIE_RTOL = 1e-10
 #: Reduced angles (radians) within this of 0 or 2π are taken as 0.
 ANG_TOL = 1e-12

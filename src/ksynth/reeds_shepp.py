@@ -39,27 +39,44 @@ Exactness
 The feasibility tests of the formulas (``t >= 0``, ``u <= 0`` ...) accept a margin and clamp
 the segment to its bound, so exactly degenerate goals are not lost to rounding: angles
 within :data:`ANG_TOL` (``1e-12`` rad) and circle-centre distances within their rounding
-error (``1e-15`` times ``1 + |goal in the start frame|/ρ + |coordinates|/ρ``). A straight
-segment shorter than that rounding error is dropped, and the direction of a short one is
-taken as uncertain by rounding error / length (turning it moves the end point by no
-more than the rounding error). So start = goal gives 0; the goal straight ahead or behind
-gives ``|x|`` (OMPL 2.0.1 returns 0.0604 for ``(0, 0, 0) → (0.025, 1.3e-16, 0)``; this
-module returns 0.025, references §4.7); a goal on a turning circle gives exactly one arc
-``a ρ``; a turn in place by ``|φ| <= π`` gives ``ρ |φ|``. A clamp moves the end point by at
-most about ``ANG_TOL (ρ + L)``. Near coincident poses the length is exact to about
-``1e-16 ρ / δ`` relative, ``δ`` the sideways offset (the formulas work on unit circles).
+error, ``1e-15`` times the size of the query and of its coordinates (in radii), but at
+least ``5e-16 ρ`` (the rounding of a coordinate of order ρ). A straight segment shorter
+than that rounding error is dropped, and the direction of a short one is taken as
+uncertain by rounding error / length. So start = goal gives 0; the goal straight ahead or
+behind gives ``|x|`` (OMPL 2.0.1 returns 0.0604 for ``(0, 0, 0) → (0.025, 1.3e-16, 0)``;
+this module returns 0.025, references §4.7); a goal on a turning circle gives exactly one
+arc ``a ρ``; a turn in place by ``|φ| <= π`` gives ``ρ |φ|``, at every scale down to about
+``1e-14 ρ``.
+
+The margins are absolute while a query can be smaller than they are, so a clamped
+candidate need not reach its goal. Every candidate whose formula clamped something is
+therefore simulated and kept only if it ends within ``1e-12 s + 8e-16 ρ`` of the goal (plus
+the rounding of the input coordinates), where ``s = max(|Δp|, ρ |Δθ|)`` is the size of the
+query, a lower bound on every path's length. The formulas compute ``1 - cos φ`` as
+``sin²φ / (1 + cos φ)``, the circle-tangency quantities ``|w|² - 4`` without
+cancellation, and each small first arc as the argument of a product of vectors rather
+than as a sum of angles near π, so their rounding errors, too, are relative to the
+query: every returned path ends within
+about ``1e-9 s + 1e-15 ρ`` of the goal, and the length of a small query is accurate
+relative to itself (the tests check the scaling ``d(λx, λ²y, λφ) / λ``, which converges
+as ``λ → 0``, down to ``λ = 1e-6``). The floor remains: a path that ends within about
+``1e-15 ρ`` of the goal may be returned, and since the distance grows like the square
+root of a sideways offset, a query whose sideways offset is within a few times
+``5e-16 ρ`` may be off in length by up to about ``6e-8 ρ``.
 
 Ties
 ----
-Word ``w`` is tied when ``L_w <= L* + TIE_RTOL (ρ + L*)`` with :data:`TIE_RTOL` ``= 1e-10``.
-All tied words are reported in ``ShortestPaths.ties``; the representative ``word`` is the
-first tied word in :data:`WORDS` order. ``length`` is the minimum over the words (the number
-:func:`distance` returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those
-of the representative, whose absolute sum differs from ``length`` by at most the tie
-tolerance. Genuine ties are common: a straight line or a single arc is reached by several
-CSC words with zero arcs, and C|C|C optima always come in pairs (``L+ | R- | L+`` and
-``R- | L+ | R-`` both turn counter-clockwise throughout, so each has length ``ρ`` times the
-heading change; a turn in place by π ties all four).
+Word ``w`` is tied when ``L_w <= L* (1 + TIE_RTOL)`` with :data:`TIE_RTOL` ``= 1e-10``
+(relative, so that the words of a tiny query are not all tied). All tied words are
+reported in ``ShortestPaths.ties``; the representative ``word`` is the first tied word in
+:data:`WORDS` order. ``length`` is the minimum over the words (the number :func:`distance`
+returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those of the
+representative, whose absolute sum differs from ``length`` by at most the tie tolerance,
+and :func:`shortest_path` returns that same word. Genuine ties are common: a straight line
+or a single arc is reached by several CSC words with zero arcs, and C|C|C optima always
+come in pairs (``L+ | R- | L+`` and ``R- | L+ | R-`` both turn counter-clockwise
+throughout, so each has length ``ρ`` times the heading change; a turn in place by π ties
+all four).
 
 Examples
 --------
@@ -103,9 +120,10 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: Angular (radians) and length (radii) tolerance of the feasibility tests.
+#: Angular margin (radians) of the feasibility tests; a candidate it clamps is checked
+#: against the goal (module docstring, Exactness).
 ANG_TOL = 1e-12
-#: Relative tie tolerance: ``L_w <= L* + TIE_RTOL * (radius + L*)`` counts as tied.
+#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied.
 TIE_RTOL = 1e-10
 
 # (family, base letters, base gears, Reeds–Shepp equation), one row per block of 4 codes.
@@ -269,7 +287,8 @@ def all_words(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Arr
     Each entry is the candidate of Reeds & Shepp (1990) §8 (references §4.2) for that signed
     word, the one solution of the word that can be optimal; it is not a minimum over every
     path of that word. The C|C|C words get the shorter of the forward and the backwards
-    formula.
+    formula. A candidate that needed a clamp and then misses the goal (module docstring,
+    Exactness) is reported as ``inf``.
 
     Examples
     --------
