@@ -46,14 +46,11 @@ def test_demo_writes_png(tmp_path):
 
 
 def test_path_prints_word_segments_length(capsys):
-    assert main(["path", "dubins", "--start", "0", "0", "0", "--goal", "-2", "3", "-2.0"]) == 0
+    # references §4.6: start (-2, 3, -2) to the origin is LSL, length 3.9230764276
+    assert main(["path", "dubins", "--start", "-2", "3", "-2.0", "--goal", "0", "0", "0"]) == 0
     out = capsys.readouterr().out
     assert "word:     LSL" in out
-    # references §4.6: (-2, 3, -2) -> 0 is LSL 3.9230764276; here start 0 -> goal (-2, 3, -2)
-    # has the same optimum as start (-2,3,-2)^{-1}... so check against the closed form
-    from ksynth import dubins
-
-    assert f"{dubins.distance((0, 0, 0), (-2, 3, -2.0)):.10g}" in out
+    assert "length:   3.923076428" in out
 
 
 def test_path_json_round_trips_and_certifies(tmp_path, capsys):

@@ -58,7 +58,7 @@ def test_jump_curves_are_left_halves_of_the_two_circles(slice0):
         assert np.all(pts[:, 0] <= 1e-9)
         # the value jumps across: compare both sides of each point
         for p in pts[::10]:
-            r = p / np.linalg.norm(p - [0, 2 * sign]) * 0 + (p - [0, 2 * sign])
+            r = p - [0, 2 * sign]  # outward normal of the circle
             r /= np.linalg.norm(r)
             inside = dubins.distance([*(p - 1e-6 * r), 0], (0, 0, 0))
             outside = dubins.distance([*(p + 1e-6 * r), 0], (0, 0, 0))
