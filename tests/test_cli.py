@@ -144,3 +144,117 @@ def test_path_of_a_system_file(tmp_path, capsys):
     end = p.end()
     assert abs(end[0]) < 1e-9 and abs(end[1]) < 1e-9
     assert main(["path", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2
+
+
+# --- bad input: every case is ``ksynth: error: ...`` with exit status 2, never a traceback ---
+
+_SYSTEM = {"controls": [{"name": "L", "twist": [1, 0, 1]}, {"name": "S", "twist": [1, 0, 0]}]}
+
+
+def _bad_files(tmp_path):
+    """(label, path) of files a user may hand the command line by mistake."""
+    good = json.dumps(_SYSTEM)
+    files = {
+        "truncated.json": good[: len(good) // 2],
+        "empty.json": "",
+        "blank.json": "  \n",
+        "malformed.toml": "controls = [",
+        "list.json": "[1, 2, 3]",
+        "controls-not-list.json": '{"controls": 5}',
+        "controls-string.json": '{"controls": "LSR"}',
+        "twist-string.json": '{"controls": [{"name": "L", "twist": "abc"}]}',
+        "twist-nested.json": '{"controls": [{"name": "L", "twist": [[1, 0, 1]]}]}',
+        "no-name.json": '{"controls": [{"twist": [1, 0, 1]}]}',
+        "bad-dim.json": '{"dim": "x", "controls": [{"name": "L", "twist": [1, 0, 1]}]}',
+        "nan.json": '{"controls": [{"name": "L", "twist": [NaN, 0, 1]}]}',
+        "no-keys.json": '{"controls": [{"name": "L"}]}',
+    }
+    out = []
+    for name, text in files.items():
+        p = tmp_path / name
+        p.write_text(text)
+        out.append((name, p))
+    b = tmp_path / "binary.json"
+    b.write_bytes(bytes(range(256)) * 4)
+    out.append(("binary.json", b))
+    out.append(("missing.json", tmp_path / "missing.json"))
+    d = tmp_path / "folder.json"
+    d.mkdir()
+    out.append(("folder.json", d))
+    return out
+
+
+def _run(argv, capsys):
+    rc = main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    return rc, err
+
+
+def test_bad_system_files_are_clear_errors(tmp_path, capsys):
+    for label, path in _bad_files(tmp_path):
+        rc, err = _run(["path", "--system", path, "--start", 0, 0, 0, "--goal", 1, 0, 0], capsys)
+        assert rc == 2, label
+        assert err.startswith("ksynth: error: "), (label, err)
+        assert "Traceback" not in err, label
+
+
+def test_bad_path_files_are_clear_errors(tmp_path, capsys):
+    good_path = {
+        "system": _SYSTEM,
+        "start": [0, 0, 0],
+        "segments": [{"control": "L", "duration": 1}],
+    }
+    cases = {
+        "missing-duration.json": {**good_path, "segments": [{"control": "L"}]},
+        "segment-list.json": {**good_path, "segments": [["L", 1]]},
+        "segments-number.json": {**good_path, "segments": 3},
+        "no-start.json": {k: v for k, v in good_path.items() if k != "start"},
+        "bad-start.json": {**good_path, "start": [0, 0]},
+        "unknown-control.json": {**good_path, "segments": [{"control": "Q", "duration": 1}]},
+        "negative.json": {**good_path, "segments": [{"control": "L", "duration": -1}]},
+        "duration-list.json": {**good_path, "segments": [{"control": "L", "duration": [1, 2]}]},
+        "meta-number.json": {**good_path, "meta": 3},
+    }
+    paths = [(k, tmp_path / k) for k in cases]
+    for (_, p), v in zip(paths, cases.values(), strict=True):
+        p.write_text(json.dumps(v))
+    other = tmp_path / "other"
+    other.mkdir()
+    for label, path in [*paths, *_bad_files(other)]:
+        rc, err = _run(["certify", path], capsys)
+        assert rc == 2, label
+        assert err.startswith("ksynth: error: "), (label, err)
+
+
+def test_outputs_are_checked_before_the_work(tmp_path, capsys):
+    missing = tmp_path / "no" / "such" / "folder"
+    for argv in (
+        ["synthesis", "dubins", "--resolution", 11, "--out", missing / "m.png"],
+        ["synthesis", "dubins", "--resolution", 11, "--data", missing / "m.zarr"],
+        ["synthesis", "dubins", "--resolution", 11, "--out", tmp_path],  # a folder
+        ["path", "dubins", "--start", 0, 0, 0, "--goal", 1, 1, 0, "--plot", missing / "p.png"],
+        ["demo", "--out", missing / "d.png"],
+    ):
+        rc, err = _run(argv, capsys)
+        assert rc == 2, argv
+        assert err.startswith("ksynth: error: --"), (argv, err)
+        assert not missing.exists()
+
+
+def test_no_command_is_an_error(capsys):
+    assert main([]) == 2
+    assert "usage: ksynth" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["systems", "path", "certify", "synthesis", "classify", "demo"])
+def test_every_subcommand_help(command, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([command, "--help"])
+    assert e.value.code == 0
+    assert f"usage: ksynth {command}" in capsys.readouterr().out
+
+
+def test_classify_takes_a_negative_coordinate(capsys):
+    # the start (3, -2, 0) of the README lies in a region or on a curve: either way it prints
+    assert main(["classify", "dubins", "3", "-2", "0"]) == 0
+    assert "length" in capsys.readouterr().out

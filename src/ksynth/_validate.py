@@ -2,18 +2,29 @@
 
 from __future__ import annotations
 
+import json
+import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import NegativeDurationError, NonFiniteError, NonPositiveError, ShapeError
+from .errors import (
+    FileFormatError,
+    NegativeDurationError,
+    NonFiniteError,
+    NonPositiveError,
+    ShapeError,
+)
 
 
 def _first_bad(a: NDArray[Any], bad: NDArray[np.bool_]) -> str:
     idx = tuple(int(i) for i in np.argwhere(bad)[0])
     where = f" at index {idx}" if a.ndim else ""
-    return f"{a[idx] if a.ndim else a.item()!r}{where}"
+    v = a[idx] if a.ndim else a.item()
+    # plain numbers in messages ("nan", not "np.float64(nan)")
+    return f"{float(v)!r}{where}" if isinstance(v, float | np.floating) else f"{v!r}{where}"
 
 
 def finite(x: Any, name: str, tail: tuple[int, ...] = ()) -> NDArray[np.float64]:
@@ -66,3 +77,28 @@ def broadcast(*arrays: tuple[str, NDArray[Any], int]) -> tuple[int, ...]:
     except ValueError as exc:
         desc = ", ".join(f"{n} {s}" for (n, _, _), s in zip(arrays, shapes, strict=True))
         raise ShapeError(f"leading shapes do not broadcast: {desc}") from exc
+
+
+def read_text(path: str | os.PathLike[str], what: str) -> str:
+    """The UTF-8 text of a file, or a :class:`~ksynth.errors.FileFormatError` naming it."""
+    p = Path(path)
+    if not p.exists():
+        raise FileFormatError(f"{what} {str(p)!r} does not exist")
+    if p.is_dir():
+        raise FileFormatError(f"{what} {str(p)!r} is a directory, not a file")
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise FileFormatError(f"{what} {str(p)!r} is not UTF-8 text (a binary file?)") from None
+    except OSError as exc:
+        raise FileFormatError(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
+
+
+def parse_json(text: str, path: str | os.PathLike[str], what: str) -> Any:
+    """Parse JSON text read from ``path``; a :class:`~ksynth.errors.FileFormatError` if invalid."""
+    if not text.strip():
+        raise FileFormatError(f"{what} {str(path)!r} is empty")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"{what} {str(path)!r} is not valid JSON: {exc}") from None

@@ -31,8 +31,8 @@ def _system(name: str, radius: float | None = None) -> Any:
                 raise UnknownControlError(f"--radius does not apply to system {name!r}")
             return factory(radius)  # type: ignore[call-arg]
         return factory()
-    if FsPath(name).is_file():
-        return System.from_file(name)
+    if FsPath(name).exists() or FsPath(name).suffix.lower() in (".json", ".toml"):
+        return System.from_file(name)  # a clear FileFormatError for a missing or bad file
     raise UnknownControlError(
         f"SYSTEM must be one of {', '.join(systems.BUILTIN)} or a JSON/TOML file, got {name!r}"
     )
@@ -40,6 +40,27 @@ def _system(name: str, radius: float | None = None) -> Any:
 
 def _fmt(v: float) -> str:
     return f"{v:.10g}"
+
+
+def _writable(path: str | None, option: str, *, store: bool = False) -> None:
+    """Check, before any work, that ``path`` can be written: its folder exists and is writable.
+
+    A file target must not be a folder; a ``store`` (a zarr directory) may be one.
+    """
+    from .errors import FileFormatError
+
+    if path is None:
+        return
+    p = FsPath(path)
+    if p.is_dir() and not store:
+        raise FileFormatError(f"{option} {path!r} is a directory; give a file name")
+    folder = p.parent if str(p.parent) else FsPath(".")
+    if not folder.is_dir():
+        raise FileFormatError(f"{option} {path!r}: folder {str(folder)!r} does not exist")
+    import os
+
+    if not os.access(folder, os.W_OK):
+        raise FileFormatError(f"{option} {path!r}: folder {str(folder)!r} is not writable")
 
 
 def _cmd_systems(args: argparse.Namespace) -> int:
@@ -69,6 +90,7 @@ def _cmd_path(args: argparse.Namespace) -> int:
 
     if (args.name is None) == (args.system_file is None):
         raise UnknownControlError("give a SYSTEM name or --system FILE (one of the two)")
+    _writable(args.plot, "--plot")
     system = _system(args.name or args.system_file, args.radius)
     path = _solve(system, args.start, args.goal, args.method)
     if args.json:
@@ -105,7 +127,7 @@ def _cmd_certify(args: argparse.Namespace) -> int:
     from .path import Path
     from .pmp import certify
 
-    path = Path.from_dict(json.loads(FsPath(args.file).read_text()))
+    path = Path.from_file(args.file)
     cert = certify(path, tol=args.tol)
     if args.json:
         out = {
@@ -154,6 +176,8 @@ def _cmd_synthesis(args: argparse.Namespace) -> int:
 
     from .synthesis import synthesis
 
+    _writable(args.out, "--out")
+    _writable(args.data, "--data", store=str(args.data).endswith(".zarr"))
     system = _system(args.system, args.radius)
     t0 = time.perf_counter()
     progress = _progress_bar() if args.resolution >= 401 and sys.stderr.isatty() else None
@@ -190,7 +214,7 @@ def _cmd_classify(args: argparse.Namespace) -> int:
     from .synthesis import classify
 
     system = _system(args.system, args.radius)
-    r = classify(system, args.pose, goal=args.goal)
+    r = classify(system, (args.x, args.y, args.th), goal=args.goal)
     if args.json:
         out = {
             "where": r.where,
@@ -234,6 +258,7 @@ def _cmd_classify(args: argparse.Namespace) -> int:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import draw_demo
 
+    _writable(args.out, "--out")
     out = draw_demo(args.out)
     print(f"wrote {out}")
     return 0
@@ -284,7 +309,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("classify", help="inside which region, or on which curve, a start lies")
     p.add_argument("system", metavar="SYSTEM")
-    p.add_argument("pose", nargs=3, type=float, metavar=("X", "Y", "TH"))
+    # three positionals: a tuple metavar on an nargs=3 positional crashes --help on Python 3.11
+    for coord, text in (("X", "start x"), ("Y", "start y"), ("TH", "start heading θ (rad)")):
+        p.add_argument(coord.lower(), metavar=coord, type=float, help=text)
     p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0], metavar=("X", "Y", "TH"))
     p.add_argument("--radius", type=float)
     p.add_argument("--json", action="store_true")
@@ -300,14 +327,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        parser.print_help(sys.stderr)
+        return 2
     from .errors import KsynthError
 
     try:
         return int(args.func(args))
     except KsynthError as exc:
         print(f"ksynth: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # writing a figure or a data file
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"ksynth: error:{where} {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

@@ -22,7 +22,6 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -39,6 +38,7 @@ from .errors import (
     DimensionMismatchError,
     DuplicateControlError,
     EmptyControlSetError,
+    FileFormatError,
     ShapeError,
     UnknownControlError,
 )
@@ -261,20 +261,34 @@ class Control:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Control:
-        """Read ``{"name", "twist"}``, ``{"name", "center", "omega"}`` or ``{"name", "velocity"}``."""
+        """Read ``{"name", "twist"}``, ``{"name", "center", "omega"}`` or ``{"name", "velocity"}``.
+
+        Raises
+        ------
+        ControlError
+            If ``data`` is not a mapping or has none of those key sets; the errors of
+            :class:`Control` for bad values.
+        """
         if not isinstance(data, Mapping):
             raise ControlError(f"a control must be a mapping, got {data!r}")
         name = data.get("name")
         if "twist" in data:
-            return cls(name, tuple(data["twist"]))  # type: ignore[arg-type]
+            return cls(name, _numbers(data["twist"], f"twist of control {name!r}"))  # type: ignore[arg-type]
         if "center" in data and "omega" in data:
             return cls.rotation(data["center"], data["omega"], name=name)
         if "velocity" in data:
             return cls.translation(data["velocity"], name=name)
         raise ControlError(
             f"control {name!r} needs 'twist', or 'center' and 'omega', or 'velocity'; "
-            f"got keys {sorted(data)}"
+            f"got keys {sorted(map(str, data))}"
         )
+
+
+def _numbers(x: Any, name: str) -> tuple[float, ...]:
+    """A sequence of numbers from a parsed file (not a string, not a mapping)."""
+    if isinstance(x, str | bytes | Mapping) or not isinstance(x, Iterable):
+        raise ShapeError(f"{name} must be a list of numbers, got {x!r}")
+    return tuple(x)
 
 
 @dataclass(frozen=True)
@@ -385,20 +399,50 @@ class System:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> System:
-        """Build a system from ``{"name": ..., "controls": [control dicts]}``."""
+        """Build a system from ``{"name": ..., "dim": ..., "controls": [control dicts]}``.
+
+        Raises
+        ------
+        ControlError
+            If ``data`` is not a mapping with a ``controls`` list, or a control is malformed.
+        DimensionMismatchError
+            If ``dim`` is not 2 or 3.
+        """
         if not isinstance(data, Mapping) or "controls" not in data:
             raise ControlError(f"a system must be a mapping with a 'controls' list, got {data!r}")
-        controls = [Control.from_dict(c) for c in data["controls"]]
-        return cls(
-            tuple(controls), name=str(data.get("name", "custom")), dim=int(data.get("dim", 0))
-        )
+        raw = data["controls"]
+        if isinstance(raw, str | bytes | Mapping) or not isinstance(raw, Iterable):
+            raise ControlError(f"a system's 'controls' must be a list of controls, got {raw!r}")
+        controls = [Control.from_dict(c) for c in raw]
+        dim = data.get("dim", 0)
+        if isinstance(dim, bool) or not isinstance(dim, int | float) or dim not in (0, 2, 3):
+            raise DimensionMismatchError(f"a system's 'dim' must be 2 or 3, got {dim!r}")
+        name = data.get("name", "custom")
+        return cls(tuple(controls), name=str(name), dim=int(dim))
 
     @classmethod
     def from_file(cls, path: str | _FsPath) -> System:
-        """Read a system from a JSON or TOML file (``[[controls]]`` tables in TOML)."""
+        """Read a system from a JSON or TOML file (``[[controls]]`` tables in TOML).
+
+        The format is chosen by the suffix: ``.toml`` is TOML, anything else JSON.
+
+        Raises
+        ------
+        FileFormatError
+            If the file is missing, a directory, unreadable, not UTF-8 text, or not valid
+            JSON/TOML.
+        ControlError
+            If the file parses but does not describe a system (see :meth:`from_dict`).
+        """
         p = _FsPath(path)
-        text = p.read_text()
-        data = tomllib.loads(text) if p.suffix.lower() == ".toml" else json.loads(text)
+        text = _validate.read_text(p, "system file")
+        if p.suffix.lower() == ".toml":
+            try:
+                data: Any = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as exc:
+                raise FileFormatError(f"system file {str(p)!r} is not valid TOML: {exc}") from None
+        else:
+            data = _validate.parse_json(text, p, "system file")
         return cls.from_dict(data)
 
     def __repr__(self) -> str:

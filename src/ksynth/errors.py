@@ -17,6 +17,7 @@ Hierarchy::
     │   ├── DuplicateControlError
     │   ├── DimensionMismatchError   a 2-D control in a 3-D system, a 3-D pose for a 2-D path
     │   └── UnknownControlError      a control name the system does not have
+    ├── FileFormatError         a file that is missing, unreadable, or not what it should hold
     ├── UnreachableGoalError    no path of the system reaches the goal
     └── NoMinimizerError        the infimum is not attained (chattering)
 """
@@ -30,6 +31,7 @@ __all__ = [
     "DomainError",
     "DuplicateControlError",
     "EmptyControlSetError",
+    "FileFormatError",
     "KsynthError",
     "NegativeDurationError",
     "NoMinimizerError",
@@ -87,6 +89,10 @@ class DimensionMismatchError(ControlSetError):
 
 class UnknownControlError(ControlSetError):
     """A control name that the system does not define."""
+
+
+class FileFormatError(KsynthError):
+    """A file is missing, unreadable, not text, malformed JSON/TOML, or lacks a needed key."""
 
 
 class UnreachableGoalError(KsynthError):

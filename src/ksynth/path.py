@@ -22,6 +22,7 @@ array([1.        , 2.        , 1.57079633])
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -163,7 +164,10 @@ class Path:
                     f"segments[{i}]: control {c.name!r} is {c.dim}-D, system is {system.dim}-D"
                 )
             controls.append(system[system.index(c)])
-            durs.append(float(_validate.durations(t, f"duration of segments[{i}]")))
+            d = _validate.durations(t, f"duration of segments[{i}]")
+            if d.ndim:
+                raise ShapeError(f"duration of segments[{i}] must be a number, got {t!r}")
+            durs.append(float(d))
         self._system = system
         self._start = _check_start(system, start)
         self._start.flags.writeable = False
@@ -360,19 +364,65 @@ class Path:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Path:
-        """Inverse of :meth:`to_dict` (``word`` and ``length`` are derived, not read)."""
-        if not isinstance(data, Mapping) or not {"system", "start", "segments"} <= set(data):
-            raise ShapeError("a path dict needs 'system', 'start' and 'segments'")
+        """Inverse of :meth:`to_dict` (``word`` and ``length`` are derived, not read).
+
+        Raises
+        ------
+        ShapeError
+            If ``data`` or one of its segments lacks a key or has the wrong type.
+        ControlError, UnknownControlError, NegativeDurationError, NonFiniteError
+            For bad values (see :class:`Path`, :meth:`System.from_dict`).
+        """
+        if not isinstance(data, Mapping):
+            raise ShapeError(f"a path must be a mapping (a JSON object), got {type(data).__name__}")
+        missing = [k for k in ("system", "start", "segments") if k not in data]
+        if missing:
+            raise ShapeError(
+                f"a path needs the keys 'system', 'start' and 'segments'; missing {missing}"
+            )
         system = System.from_dict(data["system"])
-        segs = [(s["control"], s["duration"]) for s in data["segments"]]
-        return cls(system, data["start"], segs, meta=data.get("meta"))
+        raw = data["segments"]
+        if isinstance(raw, str | bytes | Mapping) or not isinstance(raw, Sequence):
+            raise ShapeError(f"a path's 'segments' must be a list, got {raw!r}")
+        segs = []
+        for i, s in enumerate(raw):
+            if not isinstance(s, Mapping) or not {"control", "duration"} <= set(s):
+                raise ShapeError(
+                    f"segments[{i}] must be a mapping with 'control' and 'duration', got {s!r}"
+                )
+            segs.append((s["control"], s["duration"]))
+        meta = data.get("meta")
+        if meta is not None and not isinstance(meta, Mapping):
+            raise ShapeError(f"a path's 'meta' must be a mapping, got {meta!r}")
+        return cls(system, data["start"], segs, meta=meta)
 
     def to_json(self, **kwargs: Any) -> str:
+        """This path as JSON text (:meth:`to_dict`; keyword arguments go to :func:`json.dumps`)."""
         return json.dumps(self.to_dict(), **kwargs)
 
     @classmethod
     def from_json(cls, text: str) -> Path:
-        return cls.from_dict(json.loads(text))
+        """Inverse of :meth:`to_json`.
+
+        Raises
+        ------
+        FileFormatError
+            If ``text`` is empty or not valid JSON; otherwise as :meth:`from_dict`.
+        """
+        return cls.from_dict(_validate.parse_json(text, "<text>", "path JSON"))
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> Path:
+        """Read a path written by :meth:`to_json` (the ``ksynth path --json`` output).
+
+        Raises
+        ------
+        FileFormatError
+            If the file is missing, a directory, not UTF-8 text, or not valid JSON;
+            otherwise as :meth:`from_dict`.
+        """
+        text = _validate.read_text(path, "path file")
+        return cls.from_dict(_validate.parse_json(text, path, "path file"))
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Path):
