@@ -251,7 +251,9 @@ def test_every_subcommand_help(command, capsys):
     with pytest.raises(SystemExit) as e:
         main([command, "--help"])
     assert e.value.code == 0
-    assert f"usage: ksynth {command}" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"usage: ksynth {command}" in out
+    assert f"examples:\n  ksynth {command}" in out or "examples:\n  ksynth path" in out
 
 
 def test_classify_takes_a_negative_coordinate(capsys):

@@ -264,60 +264,99 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+_SYSTEM_HELP = "built-in name (see `ksynth systems`) or a JSON/TOML file of controls"
+_RADIUS_HELP = "turning radius, for dubins, reeds-shepp and airplane (default 1)"
+
+
+def _sub(sub: Any, name: str, text: str, *examples: str) -> argparse.ArgumentParser:
+    """A subcommand whose help ends with examples."""
+    epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples)
+    parser: argparse.ArgumentParser = sub.add_parser(
+        name,
+        help=text,
+        description=text[0].upper() + text[1:] + ".",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ksynth",
         description="Time-optimal kinematic paths, their PMP certificates, and control synthesis.",
+        epilog="Run `ksynth COMMAND --help` for the options and examples of a command.",
     )
     parser.add_argument("--version", action="version", version=f"ksynth {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    p = sub.add_parser("systems", help="list the built-in systems and their controls")
+    p = _sub(sub, "systems", "list the built-in systems and their controls",
+             "ksynth systems", "ksynth systems --json > systems.json")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the systems as JSON")
     p.set_defaults(func=_cmd_systems)
 
     pose = {"nargs": 3, "type": float, "metavar": ("X", "Y", "TH")}
-    p = sub.add_parser("path", help="the shortest path between two poses")
-    p.add_argument("name", metavar="SYSTEM", nargs="?", help="built-in name or JSON/TOML file")
+    p = _sub(
+        sub,
+        "path",
+        "the shortest path between two poses",
+        "ksynth path dubins --start 0 0 0 --goal 1 1 0",
+        "ksynth path reeds-shepp --start 0 0 0 --goal -1 0.5 2 --radius 0.5 --plot path.png",
+        "ksynth path --system body.toml --start 0 0 0 --goal 1 0 0 --json > path.json",
+    )
+    p.add_argument("name", metavar="SYSTEM", nargs="?", help=_SYSTEM_HELP)
     p.add_argument(
         "--system", dest="system_file", metavar="FILE", help="a JSON/TOML file of controls"
     )
-    p.add_argument("--start", required=True, **pose)  # type: ignore[arg-type]
-    p.add_argument("--goal", required=True, **pose)  # type: ignore[arg-type]
-    p.add_argument("--radius", type=float, help="turning radius (dubins, reeds-shepp, airplane)")
-    p.add_argument("--method", default="auto", choices=["auto", "analytic", "pmp"])
+    p.add_argument("--start", required=True, help="start pose x y θ (θ in rad)", **pose)  # type: ignore[arg-type]
+    p.add_argument("--goal", required=True, help="goal pose x y θ (θ in rad)", **pose)  # type: ignore[arg-type]
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
+    p.add_argument(
+        "--method",
+        default="auto",
+        choices=["auto", "analytic", "pmp"],
+        help="closed form, PMP search, or the closed form where the system has one (default)",
+    )
     p.add_argument("--json", action="store_true", help="print the Path as JSON (Path.from_dict)")
     p.add_argument("--plot", metavar="FILE", help="draw the path with its turning circles")
     p.set_defaults(func=_cmd_path)
 
-    p = sub.add_parser("certify", help="check a path (JSON) against the PMP necessary conditions")
-    p.add_argument("file", metavar="PATH.json")
-    p.add_argument("--tol", type=float, default=1e-9)
-    p.add_argument("--json", action="store_true")
+    p = _sub(sub, "certify", "check a path (JSON) against the PMP necessary conditions",
+             "ksynth path dubins --start 0 0 0 --goal 1 1 0 --json > path.json",
+             "ksynth certify path.json", "ksynth certify path.json --json")  # fmt: skip
+    p.add_argument("file", metavar="PATH.json", help="a path written by `ksynth path --json`")
+    p.add_argument("--tol", type=float, default=1e-9, help="tolerance (default %(default)s)")
+    p.add_argument("--json", action="store_true", help="print the certificate as JSON")
     p.set_defaults(func=_cmd_certify)
 
-    p = sub.add_parser("synthesis", help="the control synthesis on a θ slice (goal at the origin)")
-    p.add_argument("system", metavar="SYSTEM")
+    p = _sub(sub, "synthesis", "the control synthesis on a θ slice (goal at the origin)",
+             "ksynth synthesis dubins --theta 0 --out map.png",
+             "ksynth synthesis reeds-shepp --theta 1 --resolution 201 --data map.zarr")  # fmt: skip
+    p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
     p.add_argument("--theta", type=float, default=0.0, help="start heading of the slice (rad)")
     p.add_argument("--extent", nargs=4, type=float, default=[-4.0, 4.0, -4.0, 4.0],
-                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"))  # fmt: skip
+                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+                   help="the window of start positions (default -4 4 -4 4)")  # fmt: skip
     p.add_argument("--resolution", type=int, default=401, help="grid nodes per axis")
-    p.add_argument("--radius", type=float)
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument("--out", metavar="PNG", help="draw the map")
     p.add_argument("--data", metavar="FILE", help="write the map (.zarr directory or .nc file)")
     p.set_defaults(func=_cmd_synthesis)
 
-    p = sub.add_parser("classify", help="inside which region, or on which curve, a start lies")
-    p.add_argument("system", metavar="SYSTEM")
+    p = _sub(sub, "classify", "inside which region, or on which curve, a start lies",
+             "ksynth classify dubins 1 1 0", "ksynth classify dubins 3 -2.0738 0 --json")  # fmt: skip
+    p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
     # three positionals: a tuple metavar on an nargs=3 positional crashes --help on Python 3.11
     for coord, text in (("X", "start x"), ("Y", "start y"), ("TH", "start heading θ (rad)")):
         p.add_argument(coord.lower(), metavar=coord, type=float, help=text)
-    p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0], metavar=("X", "Y", "TH"))
-    p.add_argument("--radius", type=float)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0],
+                   metavar=("X", "Y", "TH"), help="goal pose (default 0 0 0)")  # fmt: skip
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
+    p.add_argument("--json", action="store_true", help="print the classification as JSON")
     p.set_defaults(func=_cmd_classify)
 
-    p = sub.add_parser("demo", help="compute and draw the demo figure into a PNG")
+    p = _sub(sub, "demo", "compute and draw the demo figure into a PNG",
+             "ksynth demo", "ksynth demo --out figure.png")  # fmt: skip
     p.add_argument("--out", default="ksynth-demo.png", help="PNG file (default: %(default)s)")
     p.set_defaults(func=_cmd_demo)
     return parser
