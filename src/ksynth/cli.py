@@ -1,6 +1,6 @@
 """The ``ksynth`` command line. Heavy imports (matplotlib, numba kernels) happen inside commands.
 
-Commands: ``systems``, ``path``, ``certify``, ``synthesis``, ``classify``, ``demo``. A
+Commands: ``systems``, ``path``, ``certify``, ``synthesis``, ``classify``, ``view``, ``demo``. A
 ``SYSTEM`` argument is a built-in name (see ``ksynth systems``) or a JSON/TOML file of
 controls (:meth:`ksynth.System.from_file`).
 """
@@ -264,6 +264,63 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _view_thetas(args: argparse.Namespace) -> list[float]:
+    """The slice headings of ``ksynth view``: ``--theta`` as given, or ``--slices N`` spread."""
+    import math
+
+    from .errors import DomainError
+
+    if args.slices is not None:
+        if args.slices < 1:
+            raise DomainError(f"--slices must be >= 1, got {args.slices}")
+        n = args.slices
+        return [-math.pi + 2 * math.pi * (k + 1) / n for k in range(n)] if n > 1 else [0.0]
+    return list(args.theta) if args.theta else [0.0]
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from .errors import DomainError
+
+    _writable(args.out, "--out")
+    try:
+        from . import view
+    except ImportError as exc:  # plotly missing
+        raise DomainError(f"{exc}; install the view extra: pip install 'ksynth[view]'") from exc
+    stored = [s for s in args.source if s.endswith((".zarr", ".nc")) or FsPath(s).is_dir()]
+    if stored and len(stored) != len(args.source):
+        raise DomainError("give one SYSTEM or one or more stored maps (.zarr/.nc), not both")
+    if not stored and len(args.source) != 1:
+        raise DomainError(f"give one SYSTEM, got {len(args.source)}: {args.source}")
+    if stored:
+        given = [o for o, v in (("--theta", args.theta), ("--slices", args.slices),
+                                ("--resolution", args.resolution), ("--radius", args.radius)) if v]  # fmt: skip
+        if given:
+            raise DomainError(f"{', '.join(given)} do not apply to stored maps")
+        from .errors import FileFormatError
+        from .synthesis.io import read
+
+        maps = []
+        for s in stored:
+            if not FsPath(s).exists():
+                raise FileFormatError(f"stored map {s!r} does not exist")
+            try:
+                maps.append(read(s))
+            except ValueError as exc:
+                raise FileFormatError(f"{s!r} is not a ksynth synthesis map: {exc}") from exc
+    else:
+        from .synthesis import synthesis
+
+        system = _system(args.source[0], args.radius)
+        res = args.resolution or 201
+        maps = []
+        for th in _view_thetas(args):
+            maps.append(synthesis(system, th, extent=args.extent, resolution=res))
+            print(f"slice θ = {th:.6g}: {maps[-1]}", file=sys.stderr)
+    out = view.to_html(maps, args.out, title=args.title)
+    print(f"wrote {out} ({len(maps)} slice{'s' * (len(maps) > 1)})")
+    return 0
+
+
 _SYSTEM_HELP = "built-in name (see `ksynth systems`) or a JSON/TOML file of controls"
 _RADIUS_HELP = "turning radius, for dubins, reeds-shepp and airplane (default 1)"
 
@@ -354,6 +411,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument("--json", action="store_true", help="print the classification as JSON")
     p.set_defaults(func=_cmd_classify)
+
+    p = _sub(sub, "view", "write an interactive HTML viewer of synthesis slices (needs plotly)",
+             "ksynth view dubins --out view.html",
+             "ksynth view dubins --slices 8 --resolution 101 --out view.html",
+             "ksynth view reeds-shepp --theta 0 0.5 1 --radius 0.5 --out rs.html",
+             "ksynth synthesis dubins --theta 1 --data map.zarr && ksynth view map.zarr --out m.html")  # fmt: skip
+    p.add_argument("source", metavar="SYSTEM|MAP", nargs="+",
+                   help=_SYSTEM_HELP + "; or stored maps (.zarr/.nc from `ksynth synthesis --data`)")  # fmt: skip
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--theta", type=float, nargs="+", metavar="T",
+                   help="start headings of the slices (rad; default 0)")  # fmt: skip
+    g.add_argument("--slices", type=int, metavar="N",
+                   help="N slices with θ evenly spaced over (-π, π]")  # fmt: skip
+    p.add_argument("--extent", nargs=4, type=float, default=[-4.0, 4.0, -4.0, 4.0],
+                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+                   help="the window of start positions (default -4 4 -4 4)")  # fmt: skip
+    p.add_argument("--resolution", type=int, help="grid nodes per axis (default 201)")
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
+    p.add_argument("--title", help="page title (default: the system's name)")
+    p.add_argument("--out", required=True, metavar="HTML", help="the page to write")
+    p.set_defaults(func=_cmd_view)
 
     p = _sub(sub, "demo", "compute and draw the demo figure into a PNG",
              "ksynth demo", "ksynth demo --out figure.png")  # fmt: skip
