@@ -15,13 +15,15 @@ def m():
 
 
 def same(a, b):
-    for f in ("x", "y", "word", "length", "tie", "k", "c", "segments"):
+    for f in ("x", "y", "word", "length", "tie", "k", "c", "segments", "status", "infimum"):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
     assert a.tie_classes == b.tie_classes and a.words == b.words and a.system == b.system
     assert a.theta == b.theta and len(a.curves) == len(b.curves)
     for p, q in zip(a.curves, b.curves, strict=True):
         assert p.kind == q.kind and p.sides == q.sides
         np.testing.assert_array_equal(p.points, q.points)
+        np.testing.assert_array_equal(p.tangents, q.tangents)
+        np.testing.assert_array_equal(p.tangent_known, q.tangent_known)
     assert [r.label for r in a.regions] == [r.label for r in b.regions]
 
 

@@ -7,14 +7,16 @@ varies (references §0.1, §5.1).
 from .atlas import Atlas, atlas
 from .classify import Classification, Side, classify
 from .curves import SwitchingCurve, trace_cut
-from .map import CONVENTION, SynthesisMap, synthesis
+from .map import CONVENTION, STATUS, IncompleteSynthesisWarning, SynthesisMap, synthesis
 from .regions import Region
 from .seed import SeedProcedure, seed_procedure
 
 __all__ = [
     "CONVENTION",
+    "STATUS",
     "Atlas",
     "Classification",
+    "IncompleteSynthesisWarning",
     "Region",
     "SeedProcedure",
     "Side",

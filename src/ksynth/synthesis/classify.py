@@ -176,13 +176,14 @@ def classify(
         wb = min(lb, key=lambda i: lens0[i])
         same = bool(oracle.same_path(np.array([wa]), segs[:1, wa], np.array([wb]), segs[1:, wb])[0])
         kind = "degenerate" if same else "cut"
+    # the curve separates the two arcs of the ring: normal from side b to side a
+    d = pa[:2] - pb[:2]
     if kind == "cut":
-        d = side_a.k - side_b.k
-        tangent = np.array([-d[1], d[0]]) / np.linalg.norm(d)
-    else:
-        # the curve separates the two arcs of the ring: normal from side b to side a
-        d = pa[:2] - pb[:2]
-        tangent = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+        dk = side_a.k - side_b.k
+        # k not unique (NaN) or equal on both sides: no normal from the multipliers
+        if np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= _curves.MIN_NORMAL:
+            d = dk
+    tangent = np.array([-d[1], d[0]]) / np.linalg.norm(d)
     return Classification("curve", here, kind, (side_a, side_b), tangent, lengths, start, r)
 
 

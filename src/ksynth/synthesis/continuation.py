@@ -24,6 +24,14 @@ Procedure on a slice (goal at the origin with heading 0, start heading θ fixed)
 Completeness: regions that contain a seed or an audited node, or touch a region that
 does, are found; a region smaller than the seed lattice and never sampled can be missed.
 The numbers of seeds, fallbacks and audits are reported in ``ContinuationStats``.
+
+Nodes without a shortest path: a node that no candidate solves is searched in full, and
+the reason that search gives is kept per node (``Solved.status``, the codes of
+:data:`ksynth.synthesis.map.STATUS`): the goal is unreachable
+(:class:`~ksynth.errors.UnreachableGoalError`, infimum ``inf``), the shortest time is an
+infimum no path attains (:class:`~ksynth.errors.NoMinimizerError`, chattering; its
+infimum is kept), or the search found nothing within its bounds
+(:class:`~ksynth.solve.SearchFailedError`, infimum unknown).
 """
 
 from __future__ import annotations
@@ -36,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..controls import System
-from ..errors import KsynthError
+from ..errors import KsynthError, NoMinimizerError, UnreachableGoalError
 from ..path import Path
 
 Array = NDArray[np.float64]
@@ -51,6 +59,9 @@ MARGIN_TOL = 1e-8
 TIE_RTOL = 1e-9
 #: Segments shorter than this are dropped from a node's word (length units of the system).
 DROP = 1e-9
+
+#: Node status codes (the order of :data:`ksynth.synthesis.map.STATUS`).
+OK, UNREACHABLE, NO_MINIMIZER, NOT_FOUND = 0, 1, 2, 3
 
 
 @dataclass
@@ -73,7 +84,11 @@ class Solved:
 
     ``word[j, i]`` indexes ``words`` (tuples of control indices), ``dur[j, i, :n]`` and
     ``mu[j, i]`` are the polished durations and multiplier (start-at-identity frame),
-    ``length`` the time, ``ties`` the set of word indices tied at the node.
+    ``length`` the time, ``ties`` the set of word indices tied at the node. ``status``
+    (int8) is :data:`OK` where a node is solved, else why not (:data:`UNREACHABLE`,
+    :data:`NO_MINIMIZER`, :data:`NOT_FOUND`); ``infimum`` the shortest time where known
+    (``length`` where solved, ``inf`` where unreachable, the chattering infimum, NaN where
+    the search failed).
     """
 
     words: list[tuple[int, ...]]
@@ -82,6 +97,8 @@ class Solved:
     mu: Array
     length: Array
     ties: list[list[set[int]]]
+    status: NDArray[np.int8]
+    infimum: Array
     stats: ContinuationStats = field(default_factory=ContinuationStats)
 
 
@@ -202,7 +219,7 @@ def continuation_labels(
     -------
     Solved
     """
-    from ..solve import shortest_path
+    from ..solve import SearchFailedError, shortest_path
 
     report = progress or (lambda f, m: None)
     opts = dict(search_options or {})
@@ -218,6 +235,9 @@ def continuation_labels(
     mu = np.full((ny, nx, 3), np.nan)
     length = np.full((ny, nx), np.inf)
     ties: list[list[set[int]]] = [[set() for _ in range(nx)] for _ in range(ny)]
+    # why the full search found no shortest path at a node (-1: never searched there)
+    why = np.full((ny, nx), -1, dtype=np.int8)
+    infimum = np.full((ny, nx), np.nan)
     polisher = _Polisher(system, kmax)
 
     def word_id(w: tuple[int, ...]) -> int:
@@ -230,11 +250,24 @@ def continuation_labels(
         start = np.array([x[i], y[j], theta])
         try:
             p = shortest_path(system, start, (0.0, 0.0, 0.0), method="pmp", **opts)  # type: ignore[arg-type]
+        except NoMinimizerError as exc:  # chattering: the infimum is known, not attained
+            why[j, i] = NO_MINIMIZER
+            infimum[j, i] = float(getattr(exc, "infimum", np.nan))
+            return None
+        except SearchFailedError:  # reachable in principle, nothing found within bounds
+            why[j, i] = NOT_FOUND
+            return None
+        except UnreachableGoalError:
+            why[j, i] = UNREACHABLE
+            infimum[j, i] = np.inf
+            return None
         except KsynthError:
+            why[j, i] = NOT_FOUND
             return None
         w = tuple(system.index(c) for c in p.controls)
         wr, dr = _reduce(w, p.durations)
-        if len(wr) > kmax:
+        if len(wr) > kmax:  # longer than a node can store
+            why[j, i] = NOT_FOUND
             return None
         cert = p.certificate()
         # the multiplier in the start-at-identity frame: k rotated, c = λ3 at the start
@@ -252,6 +285,13 @@ def continuation_labels(
         mu[j, i] = m
         length[j, i] = float(d.sum())
         ties[j][i] = tie | {wid}
+
+    def unset_node(j: int, i: int) -> None:
+        word[j, i] = -1
+        dur[j, i] = 0.0
+        mu[j, i] = np.nan
+        length[j, i] = np.inf
+        ties[j][i] = set()
 
     def seed_at(j: int, i: int) -> bool:
         got = full_search(j, i)
@@ -360,8 +400,83 @@ def continuation_labels(
         waves()
         relax()
     report(0.9, "audit")
+    # Nodes the waves never reached (no seed solved near them: every goal unreachable, or
+    # chattering everywhere) are searched in full, which gives each its reason; one found
+    # this way seeds the waves again.
+    for _ in range(ny * nx):
+        todo = np.argwhere((word < 0) & (why < 0))
+        if not len(todo):
+            break
+        found = False
+        for j, i in todo.tolist():
+            if seed_at(j, i):
+                stats.fallbacks += 1
+                found = True
+                break
+        if not found:
+            break
+        waves()
+        relax()
+    _check_chattering(system, theta, xx, yy, word, length, full_search, set_node, unset_node)
     stats.unsolved = int((word < 0).sum())
-    return Solved(words, word, dur, mu, length, ties, stats)
+    solved = word >= 0
+    status = np.where(solved, OK, np.where(why < 0, NOT_FOUND, why)).astype(np.int8)
+    infimum = np.where(solved, length, infimum)
+    return Solved(words, word, dur, mu, length, ties, status, infimum, stats)
+
+
+def _check_chattering(
+    system: System,
+    theta: float,
+    xx: Array,
+    yy: Array,
+    word: NDArray[np.intp],
+    length: Array,
+    full_search: Callable[[int, int], tuple[tuple[int, ...], Array, Array, float] | None],
+    set_node: Callable[[int, int, tuple[int, ...], Array, Array, set[int]], None],
+    unset_node: Callable[[int, int], None],
+) -> None:
+    """Where the system can chatter, confirm continued nodes against the relaxed infimum.
+
+    A continued path certifies the necessary conditions only; for a system whose
+    rotations average to a translation it does not have (references §2.6: the Dubins car
+    with only ``L`` and ``R``), the infimum can lie below every certified path and is then
+    not attained. The relaxed system (the controls plus those averaged translations) gives
+    the infimum: by its closed form when it has one (``L``, ``R`` relax to the Dubins car),
+    and every continued node longer than it is searched in full (which raises
+    :class:`~ksynth.errors.NoMinimizerError` or finds the shorter path). Without a closed
+    form, every continued node is searched in full.
+    """
+    from ..controls import Control
+    from ..errors import ControlSetError
+    from ..solve import _virtual_translations
+    from .oracle import ClosedForm
+
+    virtual = _virtual_translations(system.twists)
+    if not len(virtual):
+        return
+    relaxed = System(
+        tuple(system.controls)
+        + tuple(
+            Control(f"_avg{i}", (float(v[0]), float(v[1]), 0.0)) for i, v in enumerate(virtual)
+        ),
+        name=f"relaxed {system.name}",
+    )
+    solved = word >= 0
+    try:
+        cf = ClosedForm.for_system(relaxed)
+    except ControlSetError:
+        suspect = solved
+    else:
+        starts = np.stack([xx, yy, np.full_like(xx, theta)], axis=-1)
+        inf = cf.lengths(starts).min(axis=-1)
+        suspect = solved & (length > inf + 1e-9 * (1.0 + inf))
+    for j, i in np.argwhere(suspect).tolist():
+        got = full_search(j, i)
+        if got is None:  # no minimizer (or nothing found): the continued path is not optimal
+            unset_node(j, i)
+        elif got[3] < length[j, i] - 1e-8 * (1.0 + got[3]):
+            set_node(j, i, got[0], got[1], got[2], set())
 
 
 class ContinuationOracle:

@@ -57,11 +57,17 @@ class SwitchingCurve:
         Points of the curve in order, each located to <= 1e-8 (bisection or Newton on the
         exact lengths).
     tangents : ndarray, shape (N, 2)
-        Unit tangents: perpendicular to ``k_a - k_b`` for a cut curve, finite differences
-        of ``points`` otherwise.
+        Unit tangents: perpendicular to ``k_a - k_b`` for a cut curve (by a numerical
+        gradient of ``L_a - L_b`` where the multipliers are not unique), finite differences
+        of ``points`` otherwise or where that fails. Never NaN: a point without a defined
+        tangent (a one-point curve that is not a cut) has ``(0, 0)`` and
+        ``tangent_known`` False.
     traced : bool
         True when the points come from predictor–corrector tracing (cut curves), False
         when they are the grid-edge crossings.
+    tangent_known : ndarray of bool, shape (N,)
+        Which rows of ``tangents`` are defined. Derived from ``tangents`` (finite, nonzero)
+        when not given.
     """
 
     kind: str
@@ -69,6 +75,18 @@ class SwitchingCurve:
     points: Array = field(repr=False)
     tangents: Array = field(repr=False)
     traced: bool = False
+    tangent_known: NDArray[np.bool_] = field(
+        default_factory=lambda: np.zeros(0, dtype=bool), repr=False
+    )
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.tangents, dtype=float).reshape(-1, 2)
+        known = np.asarray(self.tangent_known, dtype=bool)
+        if known.shape != (len(t),):
+            known = np.all(np.isfinite(t), axis=1) & np.any(t != 0, axis=1)
+        known = known & np.all(np.isfinite(t), axis=1)
+        object.__setattr__(self, "tangents", np.where(known[:, None], t, 0.0))
+        object.__setattr__(self, "tangent_known", known)
 
     def __repr__(self) -> str:
         a, b = ("=".join(sorted(s)) for s in self.sides)
@@ -369,14 +387,62 @@ def chains(cr: Crossings) -> list[NDArray[np.intp]]:
     return out
 
 
+def curve_tangents(
+    kind: str, points: Array, normals: Array | None = None
+) -> tuple[Array, NDArray[np.bool_]]:
+    """Unit tangents ``(N, 2)`` of a curve's points and which are defined ``(N,)``.
+
+    A cut curve's tangent is perpendicular to its normal ``normals (N, 2)`` (``k_a - k_b``,
+    see :func:`robust_cut_normal`), oriented along the polyline; where the normal is NaN,
+    and for the other kinds, central differences of the points. Rows defined by neither are
+    ``(0, 0)`` with False: never NaN.
+    """
+    ref = polyline_tangents(points)
+    if kind == "cut" and normals is not None:
+        tang = unit_perp(normals)
+        flip = np.einsum("ij,ij->i", tang, np.nan_to_num(ref)) < 0
+        tang[flip] *= -1
+        fill = ~np.all(np.isfinite(tang), axis=1)
+        tang[fill] = ref[fill]
+    else:
+        tang = ref
+    known = np.all(np.isfinite(tang), axis=1)
+    return np.where(known[:, None], tang, 0.0), known
+
+
 def polyline_tangents(points: Array) -> Array:
-    """Unit tangents of a polyline by central differences (one-sided at the ends)."""
-    if len(points) < 2:
-        return np.full_like(points, np.nan)
-    d = np.gradient(points, axis=0)
-    nrm = np.linalg.norm(d, axis=1, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return d / nrm
+    """Unit tangents of a polyline by central differences (one-sided at the ends).
+
+    Repeated points (two crossings located at one node) are skipped: each point's
+    difference is taken between its nearest *distinct* neighbours. NaN where the polyline
+    has no two distinct points.
+    """
+    p = np.asarray(points, dtype=float)
+    n = len(p)
+    out = np.full((n, 2), np.nan)
+    if n < 2:
+        return out
+    step = np.any(p[1:] != p[:-1], axis=1)  # a move between i and i + 1
+    # index of the next / previous point different from p[i]
+    nxt = np.full(n, -1, dtype=np.intp)
+    prv = np.full(n, -1, dtype=np.intp)
+    last = -1
+    for i in range(n - 2, -1, -1):
+        if step[i]:
+            last = i + 1
+        nxt[i] = last
+    last = -1
+    for i in range(1, n):
+        if step[i - 1]:
+            last = i - 1
+        prv[i] = last
+    hi = np.where(nxt >= 0, nxt, np.arange(n))
+    lo = np.where(prv >= 0, prv, np.arange(n))
+    d = p[hi] - p[lo]
+    nrm = np.linalg.norm(d, axis=1)
+    ok = nrm > 0
+    out[ok] = d[ok] / nrm[ok, None]
+    return out
 
 
 # ----------------------------------------------------------------------------------------
@@ -390,9 +456,60 @@ def cut_normal(word_k: WordK, p: Array, wa: NDArray[np.intp], wb: NDArray[np.int
     """``k_a - k_b`` at start positions ``p (n, 2)``: the normal of a cut curve.
 
     ``∇_p L_w = -k_w`` for each word (references §2.9), so on ``L_a = L_b`` the normal is
-    along ``k_a - k_b`` and the tangent perpendicular to it.
+    along ``k_a - k_b`` and the tangent perpendicular to it. NaN where a multiplier is not
+    unique; see :func:`robust_cut_normal` for the normal with a fallback.
     """
     return word_k(p, wa) - word_k(p, wb)
+
+
+#: A normal ``k_a - k_b`` shorter than this (1/length units) does not define a direction.
+MIN_NORMAL = 1e-9
+
+
+def fd_cut_normal(lengths: Lengths, p: Array, wa: NDArray[np.intp], wb: NDArray[np.intp]) -> Array:
+    """``-∇_p (L_a - L_b)`` by central differences at ``p (n, 2)``: ``k_a - k_b`` where it exists.
+
+    The fallback of :func:`robust_cut_normal` where the multipliers are not unique (a
+    path with fewer than three segments, or both words' ``k`` vanishing, as on the
+    Reeds–Shepp slice θ = π where a whole family of turning paths ties). Step
+    ``1e-6 (1 + |p|)``; NaN where a word does not exist next to the point.
+    """
+    n = len(p)
+    h = 1e-6 * (1.0 + np.linalg.norm(p, axis=1))
+    rows = np.arange(n)
+    g = np.empty((n, 2))
+    with np.errstate(invalid="ignore"):  # inf - inf where a word does not exist
+        for d in range(2):
+            e = np.zeros((n, 2))
+            e[:, d] = h
+            lp, lm = lengths(p + e), lengths(p - e)
+            fp = lp[rows, wa] - lp[rows, wb]
+            fm = lm[rows, wa] - lm[rows, wb]
+            g[:, d] = -(fp - fm) / (2 * h)
+    return g
+
+
+def robust_cut_normal(
+    lengths: Lengths, word_k: WordK, p: Array, wa: NDArray[np.intp], wb: NDArray[np.intp]
+) -> Array:
+    """:func:`cut_normal`, by :func:`fd_cut_normal` where it is NaN or shorter than
+    :data:`MIN_NORMAL`. Rows that have no normal either way are NaN (callers test them)."""
+    g = cut_normal(word_k, p, wa, wb)
+    bad = ~(np.linalg.norm(g, axis=1) >= MIN_NORMAL)  # NaN compares False
+    if bad.any():
+        g = g.copy()
+        g[bad] = fd_cut_normal(lengths, p[bad], wa[bad], wb[bad])
+    bad = ~(np.linalg.norm(g, axis=1) >= MIN_NORMAL)
+    g[bad] = np.nan
+    return g
+
+
+def unit_perp(nrm: Array) -> Array:
+    """Unit vectors perpendicular to ``nrm (n, 2)`` (rotated +90°); NaN where ``nrm`` is
+    NaN or zero."""
+    t = np.stack([-nrm[:, 1], nrm[:, 0]], -1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return t / np.linalg.norm(t, axis=1, keepdims=True)
 
 
 def newton_cut(
@@ -405,24 +522,35 @@ def newton_cut(
 ) -> tuple[Array, NDArray[np.bool_]]:
     """Newton on ``f = L_a - L_b`` along the normal ``k_a - k_b`` (vectorized over points).
 
-    ``∇f = -(k_a - k_b)``, so the step is ``q ← q + f (k_a - k_b)/|k_a - k_b|²``. Returns the
-    corrected points and which converged to ``|f| <= 1e-12 (1 + L_a)``.
+    ``∇f = -(k_a - k_b)``, so the step is ``q ← q + f (k_a - k_b)/|k_a - k_b|²``; where the
+    multipliers do not give a normal, :func:`robust_cut_normal` differentiates ``f``
+    numerically. Points that are not finite, or have no normal either way, do not move.
+    Returns the corrected points and which converged to ``|f| <= 1e-12 (1 + L_a)``.
     """
+    q = np.asarray(q, dtype=float)
     rows = np.arange(len(q))
     ok = np.zeros(len(q), dtype=bool)
+    live = np.all(np.isfinite(q), axis=1)
+    if not live.all():  # never evaluate lengths at a non-finite start
+        q = np.where(live[:, None], q, 0.0)
     for _ in range(iterations):
         lens = lengths(q)
         la, lb = lens[rows, wa], lens[rows, wb]
         with np.errstate(invalid="ignore"):  # inf - inf: a word not found there
             f = la - lb
-        ok = np.isfinite(f) & (np.abs(f) <= 1e-12 * (1 + np.abs(la)))
-        if ok.all():
+        ok = live & np.isfinite(f) & (np.abs(f) <= 1e-12 * (1 + np.abs(la)))
+        if (ok | ~live).all():
             break
-        g = cut_normal(word_k, q, wa, wb)
+        move = live & ~ok & np.isfinite(f)
+        g = np.full((len(q), 2), np.nan)
+        if move.any():
+            g[move] = robust_cut_normal(lengths, word_k, q[move], wa[move], wb[move])
         gg = np.einsum("ij,ij->i", g, g)
-        step = np.where((gg > 1e-18) & np.isfinite(f) & ~ok, f / np.where(gg > 0, gg, 1.0), 0.0)
-        q = q + step[:, None] * np.nan_to_num(g)
-    return q, ok
+        usable = move & np.isfinite(gg) & (gg > 1e-18)
+        step = np.where(usable, f / np.where(usable, gg, 1.0), 0.0)
+        q = q + step[:, None] * np.where(usable[:, None], g, 0.0)
+    q = np.where(live[:, None], q, np.nan)
+    return q, ok & live
 
 
 def densify_cut(
@@ -443,13 +571,15 @@ def densify_cut(
     gap = points[1:] - p
     ia = np.full(n - 1, wa, dtype=np.intp)
     ib = np.full(n - 1, wb, dtype=np.intp)
-    nrm = cut_normal(word_k, p, ia, ib)
-    t = np.stack([-nrm[:, 1], nrm[:, 0]], -1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t /= np.linalg.norm(t, axis=1, keepdims=True)
-    t *= np.sign(np.einsum("ij,ij->i", t, gap))[:, None]
-    q = p + 0.5 * np.linalg.norm(gap, axis=1)[:, None] * t
+    t = unit_perp(robust_cut_normal(lengths, word_k, p, ia, ib))
+    glen = np.linalg.norm(gap, axis=1)
+    # no tangent there (multipliers not unique, no numerical gradient): predict along the chord
+    chord = gap / np.where(glen > 0, glen, 1.0)[:, None]
+    t = np.where(np.all(np.isfinite(t), axis=1)[:, None], t, chord)
+    t *= np.where(np.einsum("ij,ij->i", t, gap) < 0, -1.0, 1.0)[:, None]
+    q = p + 0.5 * glen[:, None] * t
     q, ok = newton_cut(lengths, word_k, q, ia, ib)
+    q = np.where(ok[:, None], q, p)  # failed points are dropped; keep them finite
     lens = lengths(q)
     rows = np.arange(n - 1)
     pair = np.minimum(lens[rows, wa], lens[rows, wb])
@@ -504,10 +634,9 @@ def trace_cut(
     pts = [p[0]]
     d_prev = np.asarray(direction, dtype=float)
     for _ in range(max_points):
-        nrm = cut_normal(word_k, p, ia, ib)[0]
-        if not np.all(np.isfinite(nrm)) or np.linalg.norm(nrm) < 1e-9:
+        t = unit_perp(robust_cut_normal(lengths, word_k, p, ia, ib))[0]
+        if not np.all(np.isfinite(t)):  # no tangent here either way: stop at this point
             break
-        t = np.array([-nrm[1], nrm[0]]) / np.linalg.norm(nrm)
         if t @ d_prev < 0:
             t = -t
         q, ok = newton_cut(lengths, word_k, p + step * t, ia, ib)

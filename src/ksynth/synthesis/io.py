@@ -1,7 +1,9 @@
 """Synthesis maps as xarray datasets, netCDF files and zarr stores (the ``data`` extra).
 
 The dataset holds the grid arrays (``word``, ``length``, ``tie``, ``k1``, ``k2``, ``c``,
-``segments``) on coordinates ``y``, ``x`` (and ``slot`` for segments); everything else —
+``segments``, ``status``, ``infimum``) on coordinates ``y``, ``x`` (and ``slot`` for
+segments); ``status`` is int8 with the code names in its ``flag_meanings`` attribute
+(:data:`ksynth.synthesis.map.STATUS`). Everything else —
 the system, θ, the word table, the tie classes and the switching curves — is stored as
 JSON in the attributes, so :func:`from_xarray` rebuilds the same map. Regions are derived
 from ``tie`` again on reading.
@@ -17,6 +19,7 @@ import numpy as np
 
 from ..controls import System
 from .curves import SwitchingCurve
+from .map import STATUS
 from .regions import Region, mask_polygons
 
 if TYPE_CHECKING:
@@ -37,6 +40,7 @@ def to_xarray(m: SynthesisMap) -> Any:
             "sides": [sorted(s) for s in c.sides],
             "points": c.points.tolist(),
             "tangents": np.nan_to_num(c.tangents, nan=0.0).tolist(),
+            "tangent_known": c.tangent_known.tolist(),
             "traced": c.traced,
         }
         for c in m.curves
@@ -51,6 +55,16 @@ def to_xarray(m: SynthesisMap) -> Any:
             "k2": (dims, m.k[..., 1]),
             "c": (dims, m.c),
             "segments": ((*dims, "slot"), m.segments, {"description": "signed segment lengths"}),
+            "status": (
+                dims,
+                m.status.astype(np.int8),
+                {
+                    "description": "why a cell has or has not a shortest path",
+                    "flag_values": list(range(len(STATUS))),
+                    "flag_meanings": " ".join(STATUS),
+                },
+            ),
+            "infimum": (dims, m.infimum, {"description": "infimum of the time where known"}),
         },
         coords={"x": m.x, "y": m.y},
         attrs={
@@ -88,9 +102,15 @@ def from_xarray(ds: Any) -> SynthesisMap:
             np.array(c["points"], dtype=float).reshape(-1, 2),
             np.array(c["tangents"], dtype=float).reshape(-1, 2),
             bool(c["traced"]),
+            np.array(c.get("tangent_known", []), dtype=bool),
         )
         for c in json.loads(ds.attrs["curves"])
     )
+    cells: dict[str, Any] = {}  # absent from older stores: SynthesisMap derives them
+    if "status" in ds:
+        cells["status"] = np.asarray(ds["status"].values).astype(np.int8)
+    if "infimum" in ds:
+        cells["infimum"] = np.asarray(ds["infimum"].values)
     k = np.stack([np.asarray(ds["k1"].values), np.asarray(ds["k2"].values)], axis=-1)
     return SynthesisMap(
         system=System.from_dict(json.loads(ds.attrs["system"])),
@@ -108,6 +128,7 @@ def from_xarray(ds: Any) -> SynthesisMap:
         regions=regions,
         curves=curves,
         unresolved=int(ds.attrs.get("unresolved", 0)),
+        **cells,
     )
 
 

@@ -5,10 +5,19 @@ Convention (references §0.1, §5.1; the seed paper; Bui et al. 1994; Souères &
 start position ``(x, y)`` varies over a grid. A cell's label is the optimal word from that
 start, or the *tie class* (set of words) reaching the optimum within
 :data:`~ksynth.synthesis.oracle.TIE_RTOL`.
+
+Cells without a shortest path. For a system that is not controllable (rotations about a
+single centre) some starts cannot reach the goal; for a chattering system (the Dubins car
+with only ``L`` and ``R``) the shortest time from some starts is an infimum that no path
+attains. Such cells have ``length`` ``inf``, ``word`` -1 and the empty tie class; their
+reason is ``SynthesisMap.status`` (codes :data:`STATUS`) and the infimum, where known,
+``SynthesisMap.infimum``. :func:`synthesis` warns (:class:`IncompleteSynthesisWarning`)
+once per map when any cell is not ``ok``.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -18,7 +27,14 @@ from numpy.typing import NDArray
 
 from .. import _validate
 from ..controls import System
-from ..errors import ControlSetError, DimensionMismatchError, DomainError, ShapeError
+from ..errors import (
+    ControlSetError,
+    DimensionMismatchError,
+    DomainError,
+    NoMinimizerError,
+    ShapeError,
+    UnreachableGoalError,
+)
 from ..path import Path
 from . import curves as _curves
 from .oracle import ClosedForm, Oracle, multipliers
@@ -26,9 +42,29 @@ from .regions import Region, mask_polygons
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVENTION", "SynthesisMap", "synthesis"]
+__all__ = ["CONVENTION", "STATUS", "IncompleteSynthesisWarning", "SynthesisMap", "synthesis"]
 
 CONVENTION = "goal at the origin with heading 0; start (x, y, θ) varies"
+
+#: Names of the per-cell codes of :attr:`SynthesisMap.status`:
+#:
+#: 0 ``"ok"``
+#:     a shortest path exists and the cell holds it;
+#: 1 ``"unreachable"``
+#:     no path of the system reaches the goal from the cell's start
+#:     (:class:`~ksynth.errors.UnreachableGoalError`); ``infimum`` is ``inf``;
+#: 2 ``"no_minimizer"``
+#:     the shortest time is an infimum that no path attains (chattering,
+#:     :class:`~ksynth.errors.NoMinimizerError`); ``infimum`` holds it;
+#: 3 ``"not_found"``
+#:     the search found no certified path within its bounds
+#:     (:class:`~ksynth.solve.SearchFailedError`), or the reason is not recorded;
+#:     ``infimum`` is NaN (unknown).
+STATUS = ("ok", "unreachable", "no_minimizer", "not_found")
+
+
+class IncompleteSynthesisWarning(UserWarning):
+    """A synthesis map has cells without a shortest path (see :data:`STATUS`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +102,16 @@ class SynthesisMap:
     unresolved : int
         Grid edges whose change of label could not be resolved into one boundary (two
         boundaries inside one cell); their points are not in ``curves``.
+    status : ndarray of int8, shape (ny, nx)
+        Why a cell has, or has not, a shortest path: an index into :data:`STATUS`
+        (0 ``ok``, 1 ``unreachable``, 2 ``no_minimizer``, 3 ``not_found``). Cells that are
+        not ``ok`` have ``length`` inf, ``word`` -1 and the empty tie class. Default (a
+        map built without it): ``ok`` where ``length`` is finite, ``not_found`` elsewhere.
+    infimum : ndarray, shape (ny, nx)
+        The infimum of the time to the goal (time units) where known: ``length`` where
+        ``ok``, ``inf`` where ``unreachable``, the chattering infimum where
+        ``no_minimizer``, NaN where ``not_found``. Default: ``length`` where ``ok``, NaN
+        elsewhere.
     """
 
     system: System
@@ -83,6 +129,29 @@ class SynthesisMap:
     regions: tuple[Region, ...] = field(repr=False)
     curves: tuple[_curves.SwitchingCurve, ...] = field(repr=False)
     unresolved: int = 0
+    status: NDArray[np.int8] = field(default_factory=lambda: np.zeros((0, 0), np.int8), repr=False)
+    infimum: Array = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+
+    def __post_init__(self) -> None:
+        shape = np.shape(self.length)
+        if np.shape(self.status) != shape:
+            st = np.where(np.isfinite(self.length), 0, STATUS.index("not_found"))
+            object.__setattr__(self, "status", st.astype(np.int8))
+        else:
+            object.__setattr__(self, "status", np.asarray(self.status, dtype=np.int8))
+        if np.shape(self.infimum) != shape:
+            inf = np.where(self.status == 0, self.length, np.nan)
+            object.__setattr__(self, "infimum", inf)
+
+    @property
+    def ok(self) -> NDArray[np.bool_]:
+        """``(ny, nx)`` bool: cells that hold a shortest path (``status == 0``)."""
+        return np.asarray(self.status == 0)
+
+    def status_counts(self) -> dict[str, int]:
+        """Number of cells of each :data:`STATUS` name (names with no cell left out)."""
+        codes, counts = np.unique(self.status, return_counts=True)
+        return {STATUS[int(c)]: int(n) for c, n in zip(codes, counts, strict=True)}
 
     @property
     def convention(self) -> str:
@@ -107,8 +176,27 @@ class SynthesisMap:
         )
 
     def path(self, j: int, i: int) -> Path:
-        """The optimal path from node ``(j, i)`` to the goal."""
+        """The optimal path from node ``(j, i)`` to the goal.
+
+        Raises
+        ------
+        UnreachableGoalError
+            If the cell's status is ``unreachable``.
+        NoMinimizerError
+            If it is ``no_minimizer`` (the message gives the infimum).
+        SearchFailedError
+            If it is ``not_found``.
+        """
         start = np.array([self.x[i], self.y[j], self.theta])
+        st = int(self.status[j, i])
+        if st != 0:
+            from ..solve import SearchFailedError
+
+            err = {1: UnreachableGoalError, 2: NoMinimizerError}.get(st, SearchFailedError)
+            raise err(
+                f"no shortest path from start {start.tolist()} (node ({j}, {i})) to the goal: "
+                f"status {STATUS[st]!r}, infimum {float(self.infimum[j, i])!r}"
+            )
         w = int(self.word[j, i])
         try:
             oracle = ClosedForm.for_system(self.system)
@@ -249,6 +337,8 @@ def synthesis(
         )
         mu, _ = multipliers(system, starts.reshape(-1, 3), flat_idx, flat_dur)
         mu = mu.reshape((*best.shape, 3))
+        status = np.zeros(best.shape, dtype=np.int8)  # every start reaches the goal
+        infimum = best
     else:
         from .continuation import ContinuationOracle, continuation_labels
 
@@ -263,6 +353,7 @@ def synthesis(
                 tied[j, i, list(solved.ties[j][i])] = True
         tie, class_masks = _tie_classes(tied)
         mu = _world_multipliers(solved.mu, xx, yy, th)
+        status, infimum = solved.status, solved.infimum
     tie_classes = tuple(frozenset(np.array(oracle.words)[m].tolist()) for m in class_masks)
     report(0.5, "multipliers")
 
@@ -278,6 +369,15 @@ def synthesis(
             oracle, th, x, y, tie, class_masks, tie_classes, trace
         )
     report(1.0, "curves")
+    if np.any(status != 0):
+        counts = {STATUS[int(c)]: int((status == c).sum()) for c in np.unique(status) if c}
+        warnings.warn(
+            f"synthesis of {system.name!r} at θ={th:g}: {int((status != 0).sum())} of "
+            f"{status.size} cells have no shortest path ({counts}); their length is inf, see "
+            "SynthesisMap.status and SynthesisMap.infimum",
+            IncompleteSynthesisWarning,
+            stacklevel=2,
+        )
     return SynthesisMap(
         system=system,
         theta=th,
@@ -294,6 +394,8 @@ def synthesis(
         regions=regions,
         curves=tuple(curve_list),
         unresolved=unresolved,
+        status=status,
+        infimum=infimum,
     )
 
 
@@ -373,21 +475,16 @@ def _find_curves(
         sides = (label(cr.side_a[i0]), label(cr.side_b[i0]))
         pts = cr.points[chain]
         traced = False
+        normals = None
         if kind == "cut":
             wa, wb = int(cr.word_a[i0]), int(cr.word_b[i0])
             if trace:
                 pts, mask = _curves.densify_cut(lengths, word_k, pts, wa, wb)
                 traced = bool(mask.any())
             n = len(pts)
-            nrm = _curves.cut_normal(
-                word_k, pts, np.full(n, wa, dtype=np.intp), np.full(n, wb, dtype=np.intp)
+            normals = _curves.robust_cut_normal(
+                lengths, word_k, pts, np.full(n, wa, dtype=np.intp), np.full(n, wb, dtype=np.intp)
             )
-            tang = np.stack([-nrm[:, 1], nrm[:, 0]], -1)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                tang /= np.linalg.norm(tang, axis=1, keepdims=True)
-            ref = _curves.polyline_tangents(pts)
-            tang[np.einsum("ij,ij->i", tang, np.nan_to_num(ref)) < 0] *= -1
-        else:
-            tang = _curves.polyline_tangents(pts)
-        out.append(_curves.SwitchingCurve(kind, sides, pts, tang, traced))
+        tang, known = _curves.curve_tangents(kind, pts, normals)
+        out.append(_curves.SwitchingCurve(kind, sides, pts, tang, traced, known))
     return out, unresolved
