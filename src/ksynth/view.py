@@ -104,15 +104,38 @@ def _oklch_hex(lightness: float, chroma: float, hue_deg: float) -> str | None:
     return "#{:02X}{:02X}{:02X}".format(*out)
 
 
+def _hex_oklab(colour: str) -> tuple[float, float, float]:
+    """``#RRGGBB`` → OKLab ``(L, a, b)``."""
+    lin = []
+    for k in (1, 3, 5):
+        v = int(colour[k : k + 2], 16) / 255
+        lin.append(v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4)
+    r, g, b = lin
+    lc = (0.4122214708 * r + 0.5363325363 * g + 0.0514459929 * b) ** (1 / 3)
+    mc = (0.2119034982 * r + 0.6806995451 * g + 0.1073969566 * b) ** (1 / 3)
+    sc = (0.0883024619 * r + 0.2817188376 * g + 0.6299787005 * b) ** (1 / 3)
+    return (
+        0.2104542553 * lc + 0.7936177850 * mc - 0.0040720468 * sc,
+        1.9779984951 * lc - 2.4285922050 * mc + 0.4505937099 * sc,
+        0.0259040371 * lc + 0.7827717662 * mc - 0.8086757660 * sc,
+    )
+
+
+_LIGHTNESS = (0.70, 0.78, 0.86, 0.93)
+_CHROMA = (0.06, 0.10, 0.14)
+
+
 def palette(n: int) -> list[str]:
     """``n`` distinct categorical colours (``#RRGGBB``) for region labels; never cycles.
 
     The first 9 are :data:`SAFE_PALETTE` (Paul Tol's *light* scheme, colour-blind safe
     and light enough for black curves on top). Beyond those, colour ``9 + m`` of the
     ``e = n - 9`` extra ones has the OKLCH hue ``25° + 360° m / e`` (evenly spaced in a
-    perceptually uniform space), lightness alternating 0.83 / 0.70 between neighbours and
-    chroma 0.11 (lowered until it fits the sRGB gamut). The extra colours are distinct for
-    normal vision but not all pairs are colour-blind safe; the hover text names every label.
+    perceptually uniform space); its lightness (0.70 to 0.93) and chroma (0.06 to 0.14,
+    within the sRGB gamut) are the pair, of a fixed few, farthest in OKLab from every
+    colour before it. The extra colours are distinct for normal vision (more than 0.02
+    apart in OKLab up to 40 labels) but not all pairs are colour-blind safe; the hover text
+    names every label.
 
     Parameters
     ----------
@@ -139,16 +162,31 @@ def palette(n: int) -> list[str]:
         raise DomainError(f"n must be a non-negative integer, got {n!r}")
     n = int(n)
     out = list(SAFE_PALETTE[:n])
+    labs = [np.array(_hex_oklab(c)) for c in out]
+    taken = set(out)
     extra = n - len(out)
     for m in range(extra):
         hue = 25.0 + 360.0 * m / extra
-        light = 0.83 if m % 2 == 0 else 0.70
-        chroma = 0.11
-        colour = _oklch_hex(light, chroma, hue)
-        while colour is None:
-            chroma -= 0.005
-            colour = _oklch_hex(light, chroma, hue)
-        out.append(colour)
+        best: tuple[float, str, NDArray[np.float64]] | None = None
+        for light in _LIGHTNESS:
+            for chroma in _CHROMA:
+                colour = _oklch_hex(light, chroma, hue)
+                while colour is None:  # outside sRGB: less chroma
+                    chroma -= 0.005
+                    colour = _oklch_hex(light, chroma, hue)
+                lab = np.array(_hex_oklab(colour))
+                gap = float(np.linalg.norm(np.array(labs) - lab, axis=1).min()) if labs else 1.0
+                if colour not in taken and (best is None or gap > best[0]):
+                    best = (gap, colour, lab)
+        shade = 0.0
+        while best is None:  # thousands of labels: every candidate already taken
+            shade += 0.002
+            colour = _oklch_hex(0.80 + shade % 0.12, 0.04, hue)
+            if colour is not None and colour not in taken:
+                best = (0.0, colour, np.array(_hex_oklab(colour)))
+        out.append(best[1])
+        labs.append(best[2])
+        taken.add(best[1])
     return out
 
 
