@@ -19,6 +19,10 @@ from hypothesis import strategies as st
 from ksynth import Path, dubins, se2, systems
 from ksynth.errors import NonFiniteError, NonPositiveError, ShapeError
 
+OutOfRange = dubins.OutOfRangeError
+#: a returned path is at most this many times longer than its query (beyond: raises)
+MAX_LENGTH_RATIO = 1e9
+
 TWO_PI = 2.0 * math.pi
 WORDS = dubins.WORDS
 MIRROR = [1, 0, 3, 2, 5, 4]  # L <-> R: LSL<->RSR, LSR<->RSL, RLR<->LRL
@@ -214,7 +218,9 @@ def test_agrees_with_ompl_on_random_pairs():
     r = rng.choice([0.25, 1.0, 1.7, 4.0], n)
     # add near-coincident pairs (OMPL is known to be wrong there) and close pairs
     m = 400
-    eps = 10.0 ** rng.uniform(-10, -7, m)  # far above the snapping tolerances
+    # far above the snapping tolerances, and within range (a loop of 2πρ at most 1e9 times
+    # the query)
+    eps = r[:m] * 10.0 ** rng.uniform(-8, -7, m)
     phi = rng.uniform(0.2, TWO_PI - 0.2, m)
     g[:m] = s[:m] + np.column_stack(
         [eps * np.cos(s[:m, 2] + phi), eps * np.sin(s[:m, 2] + phi), 0 * eps]
@@ -292,14 +298,17 @@ def test_goal_straight_behind():
 
 def test_near_coincident_sideways():
     for r in (0.5, 1.0, 3.0):
-        for side in (1e-9, -1e-9):
+        for side in (1e-8 * r, -1e-8 * r):
             d = dubins.distance((0, 0, 0), (0, side, 0), r)
-            assert abs(d - (TWO_PI * r + 1e-9)) <= 1e-12
+            assert abs(d - (TWO_PI * r + abs(side))) <= 1e-12
             # both outer tangents have length 2πρ + |side| (one full turn plus the offset)
             assert dubins.shortest((0, 0, 0), (0, side, 0), r).tie_names() == ("LSL", "RSR")
             p = dubins.shortest_path((0, 0, 0), (0, side, 0), r)
             assert p.word == "LSL"
-            assert pose_error(p.end(), (0, side, 0)) <= 1e-12
+            assert pose_error(p.end(), (0, side, 0)) <= 1e-15 * (1 + p.length)
+        # 1e-12 to the side the loop is 6e12 times the query: out of range
+        with pytest.raises(OutOfRange, match="radius"):
+            dubins.distance((0, 0, 0), (0, 1e-12 * r, 0), r)
 
 
 # -- tiny queries: tolerances relative to the query (sizes in radii) -------------------------
@@ -308,8 +317,16 @@ TINY_SCALES = [1e-14, 1e-12, 1e-10, 1e-8, 1e-6]
 
 
 def agree(s, g, r):
-    """distance, shortest, all_words and shortest_path on one query: (d, tie names, path)."""
-    d = dubins.distance(s, g, r)
+    """distance, shortest, all_words and shortest_path on one query: (d, tie names, path),
+    or None when the query is out of range (its shortest path more than 1e9 times longer
+    than the query: then every form raises)."""
+    try:
+        d = dubins.distance(s, g, r)
+    except OutOfRange:
+        for f in (dubins.shortest, dubins.all_words, dubins.shortest_path):
+            with pytest.raises(OutOfRange):
+                f(s, g, r)
+        return None
     sp = dubins.shortest(s, g, r)
     assert d == float(sp.length) == dubins.all_words(s, g, r).min()
     p = dubins.shortest_path(s, g, r)
@@ -324,14 +341,18 @@ def test_tiny_query_examples():
     r = 50.0
     d, _, p = agree((0, 0, 0), (1e-12, 0, 0), r)  # was 0
     assert d == 1e-12 and p.word == "S"
-    for side in (1e-11, -1e-11):  # was 0: one full turn plus the offset
+    for side in (1e-11, -1e-11):  # was 0; one full turn, 3e13 times the query: refused
+        assert agree((0, 0, 0), (0, side, 0), r) is None
+    for side in (1e-6, -1e-6):  # one full turn plus the offset
         d, ties, _ = agree((0, 0, 0), (0, side, 0), r)
-        assert d == pytest.approx(TWO_PI * r + 1e-11, rel=1e-15) and ties == ("LSL", "RSR")
+        assert d == pytest.approx(TWO_PI * r + 1e-6, rel=1e-15) and ties == ("LSL", "RSR")
     # was 1e-10 ("LR", missing by 1e-12): 2e-14 radii to the side of 2e-12 radii ahead is
     # beyond every short path (a path of length L deviates sideways by at most ~L²/2)
-    d, _, _ = agree((0, 0, 0), (1e-10, 1e-12, 0), r)
+    assert agree((0, 0, 0), (1e-10, 1e-12, 0), r) is None  # refused: a loop
+    d, _, _ = agree((0, 0, 0), (1e-6, 1e-8, 0), r)
     assert d > TWO_PI * r
-    d, ties, _ = agree((0, 0, 0), (0, 0, 1e-13), r)  # was 0
+    assert agree((0, 0, 0), (0, 0, 1e-13), r) is None  # was 0; a loop: refused
+    d, ties, _ = agree((0, 0, 0), (0, 0, 1e-8), r)
     assert d == pytest.approx(TWO_PI * r, rel=1e-15) and "LRL" in ties
 
 
@@ -339,26 +360,40 @@ def test_tiny_query_examples():
 @pytest.mark.parametrize("scale", TINY_SCALES)
 def test_tiny_degenerate_queries_are_exact(scale, radius):
     r, x = radius, scale * radius
+    loop_ok = TWO_PI / scale <= MAX_LENGTH_RATIO  # a full loop is in range
     # straight ahead: |x|; straight behind: one full turn plus |x| (LSL = RSR)
     d, _, p = agree((0, 0, 0), (x, 0, 0), r)
     assert d == pytest.approx(x, rel=1e-14) and p.word == "S"
-    d, ties, _ = agree((0, 0, 0), (-x, 0, 0), r)
-    assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties[:2] == ("LSL", "RSR")
+    got = agree((0, 0, 0), (-x, 0, 0), r)
+    assert (got is not None) == loop_ok
+    if got:
+        d, ties, _ = got
+        assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties[:2] == ("LSL", "RSR")
     # sideways by x: LSL (or RSR) with a full turn, 2πρ + x
     for side in (x, -x):
-        d, ties, p = agree((0, 0, 0), (0, side, 0), r)
-        assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties == ("LSL", "RSR")
-    # on a turning circle, 1 - cos a accurate and naive (0 for a < 1e-8): one arc a ρ
+        got = agree((0, 0, 0), (0, side, 0), r)
+        assert (got is not None) == loop_ok
+        if got:
+            d, ties, p = got
+            assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties == ("LSL", "RSR")
+    # on a turning circle, 1 - cos a accurate: one arc a ρ at every scale; the naive
+    # 1 - cos a (0 for a < 1e-8) puts the goal off the circle by up to 1e-16 ρ, which is
+    # a different goal once that is not small against the query: then only the rule holds
     a = scale
     for vers in (2 * math.sin(a / 2) ** 2, 1 - math.cos(a)):
         for goal, word in (((r * math.sin(a), r * vers, a), "L"),
                            ((r * math.sin(a), -r * vers, -a), "R")):  # fmt: skip
-            d, _, p = agree((0, 0, 0), goal, r)
-            assert d == pytest.approx(a * r, rel=1e-12) and p.word == word
+            got = agree((0, 0, 0), goal, r)
+            if abs(vers - 2 * math.sin(a / 2) ** 2) <= 1e-12 * a:
+                d, _, p = got
+                assert d == pytest.approx(a * r, rel=1e-12) and p.word == word
     # a turn in place by ±a: LRL (RLR) of arcs a/4, 2π - a/2, a/4 has length exactly 2π
     for phi, word in ((a, "LRL"), (-a, "RLR")):
-        d, ties, _ = agree((0, 0, 0), (0, 0, phi), r)
-        assert d == pytest.approx(TWO_PI * r, rel=1e-14) and word in ties
+        got = agree((0, 0, 0), (0, 0, phi), r)
+        assert (got is not None) == loop_ok
+        if got:
+            d, ties, _ = got
+            assert d == pytest.approx(TWO_PI * r, rel=1e-14) and word in ties
 
 
 def test_tiny_queries_batch():
@@ -373,6 +408,8 @@ def test_tiny_queries_batch():
             s = np.zeros((n, 3))
             s[n // 2 :] = rng.uniform(-2, 2, (n - n // 2, 3)) * [r, r, 1]
             g = s + off * [r, r, 1.0]
+            keep = [agree(a, b, r) is not None for a, b in zip(s, g, strict=True)]
+            s, g = s[keep], g[keep]
             lens, segs = dubins._all_words_segments(s, g, r)
             d = dubins.distance(s, g, r)
             sp = dubins.shortest(s, g, r)
@@ -494,7 +531,12 @@ pose = st.tuples(st.one_of(coord, small), st.one_of(coord, small), angle)
 
 def check_query(s, g, r):
     """The documented properties of one query, with tolerances relative to its size."""
-    d = dubins.distance(s, g, r)
+    try:
+        d = dubins.distance(s, g, r)
+    except OutOfRange:
+        with pytest.raises(OutOfRange):
+            dubins.shortest_path(s, g, r)
+        return
     lens = dubins.all_words(s, g, r)
     sp = dubins.shortest(s, g, r)
     assert math.isfinite(d) and d >= 0
@@ -532,7 +574,13 @@ def test_fuzz_tiny_queries(s, off, r):
 def test_fuzz_batch_equals_scalar(poses, r):
     s = np.array(poses)
     g = np.roll(s, 1, axis=0)
-    d = dubins.distance(s, g, r)
+    try:
+        d = dubins.distance(s, g, r)
+    except OutOfRange as exc:  # names the first query out of range
+        i = int(str(exc).split("index (")[1].split(",")[0])
+        with pytest.raises(OutOfRange):
+            dubins.distance(s[i], g[i], r)
+        return
     assert d.shape == (len(poses),)
     assert [dubins.distance(a, b, r) for a, b in zip(s, g, strict=True)] == d.tolist()
 

@@ -12,9 +12,42 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .controls import System
+from .errors import DomainError
 from .path import Path
 
-__all__ = ["ShortestPaths", "prepare", "scalar_query"]
+__all__ = [
+    "OutOfRangeError",
+    "ShortestPaths",
+    "check_batch",
+    "prepare",
+    "raise_out_of_range",
+    "scalar_query",
+]
+
+#: Representable range of the closed forms (the kernels hold the same numbers): the
+#: offset ``|goal - start|`` at most ``MAX_RATIO`` turning radii (the kernels square it),
+#: a query that is not the identity at least ``MIN_SCALE`` radii (below, squares
+#: underflow), and a shortest path at most ``MAX_LENGTH_RATIO`` times longer than the
+#: query (a longer one cannot be closed on the query to its relative precision: its end
+#: carries the rounding ``~1e-16 L`` of its own length).
+MAX_RATIO = 1e150
+MIN_SCALE = 1e-150
+MAX_LENGTH_RATIO = 1e9
+#: and at least this size in length units (smaller lengths are subnormal numbers)
+MIN_SIZE = 1e-290
+
+
+class OutOfRangeError(DomainError):
+    """A closed-form query outside the range double precision resolves.
+
+    Raised by :mod:`ksynth.dubins` and :mod:`ksynth.reeds_shepp` when ``goal - start``
+    overflows or is more than ``1e150`` turning radii, when a query other than the
+    identity is smaller than ``1e-150`` radii, or when its shortest path would be more
+    than ``1e9`` times longer than the query itself (a goal ``1e-12 ρ`` to the side of a
+    Dubins car costs a full loop ``2πρ``, whose end is only known to ``~1e-16 ρ``).
+    The message names the arguments, their values and the limit.
+    """
+
 
 Array = NDArray[np.float64]
 
@@ -83,6 +116,52 @@ def scalar_query(
         t0, t1 = (math.fmod(t, _TWO_PI) if abs(t) > _MAX_ANGLE else t for t in (q[2], q[5]))
         q = (q[0], q[1], t0, q[3], q[4], t1, q[6])
     return q
+
+
+def raise_out_of_range(start: Any, goal: Any, radius: float, where: str = "") -> None:
+    """Raise :class:`OutOfRangeError` for one query the kernels flagged (NaN length)."""
+    x0, y0, t0 = (float(v) for v in start)
+    x1, y1, t1 = (float(v) for v in goal)
+    r = float(radius)
+    dx, dy = x1 - x0, y1 - y0
+    dp = math.hypot(dx, dy) if math.isfinite(dx) and math.isfinite(dy) else math.inf
+    dth = abs(math.remainder(t1 - t0, _TWO_PI))
+    ratio = dp / r
+    scale = max(ratio, dth)
+    q = f"start {(x0, y0, t0)!r}, goal {(x1, y1, t1)!r}, radius {r!r}{where}"
+    if not ratio <= MAX_RATIO:
+        msg = (
+            f"|goal - start| = {dp:.3g} is {ratio:.3g} times the radius: beyond the "
+            f"representable range |goal - start| / radius <= {MAX_RATIO:g} ({q})"
+        )
+    elif scale < MIN_SCALE or scale * r < MIN_SIZE:
+        msg = (
+            f"the query (|goal - start| = {dp:.3g}, heading change {dth:.3g} rad) is "
+            f"{scale:.3g} radii: below the representable range of {MIN_SCALE:g} radii and {MIN_SIZE:g} length units ({q})"
+        )
+    else:
+        msg = (
+            f"the query (|goal - start| = {dp:.3g}, heading change {dth:.3g} rad) is "
+            f"{scale:.3g} radii, and its shortest path is more than {MAX_LENGTH_RATIO:g} "
+            "times longer: double precision cannot close that path on the goal to the "
+            f"query's relative precision ({q})"
+        )
+    raise OutOfRangeError(msg)
+
+
+def check_batch(
+    bad: int, length: NDArray[np.float64], st: Array, gl: Array, rho: Array, lead: tuple[int, ...]
+) -> None:
+    """Raise :class:`OutOfRangeError` naming the first query a batch kernel flagged
+    (``bad`` of them; their ``length`` is NaN). The whole batch is refused."""
+    if not bad:
+        return
+    i = int(np.flatnonzero(np.isnan(length))[0]) if length.size else 0
+    idx = tuple(int(v) for v in np.unravel_index(i, lead)) if lead else ()
+    where = (
+        f"; at index {idx}, {bad} of {max(1, math.prod(lead))} queries out of range" if lead else ""
+    )
+    raise_out_of_range(st[i], gl[i], float(rho[i]), where)
 
 
 @dataclass(frozen=True, eq=False)

@@ -65,6 +65,26 @@ END_ATOL = 8e-16
 LEN_ATOL = 5e-16
 #: Relative tie tolerance on lengths: ``L_w <= L* (1 + TIE_RTOL)``.
 TIE_RTOL = 1e-10
+#: The representative word is the first one within ``REP_RTOL`` (relative) of the
+#: shortest: a word tied only to the tie tolerance is not returned as the path.
+REP_RTOL = 1e-13
+#: The absolute floors ``LEN_ATOL`` and ``END_ATOL`` are at most ``FLOOR_RTOL * scale``
+#: and the rounding of the input coordinates counts for at most ``EPS_RTOL * scale``, so
+#: no tolerance lets a path miss a small query, or one far from the origin, by more than
+#: about ``1e-9`` of its size.
+FLOOR_RTOL = 1e-10
+EPS_RTOL = 1e-9
+#: Representable range (see :mod:`ksynth._closed_form`): ``|Δp|/ρ <= MAX_RATIO`` (the
+#: kernels square it), a non-zero ``scale >= MIN_SCALE`` (radii; below, squares underflow),
+#: and ``L <= MAX_LENGTH_RATIO * scale`` (a longer path cannot be closed on the query to
+#: its own relative precision). Out of range, every output of the query is NaN.
+MAX_RATIO = 1e150
+MIN_SCALE = 1e-150
+MAX_LENGTH_RATIO = 1e9
+#: a query other than the identity at least this size in length units (smaller ones have
+#: subnormal lengths, without relative precision)
+MIN_SIZE = 1e-290
+NAN = math.nan
 
 # sin/cos: Cody–Waite reduction by π/2 (π/2 split into two 30-bit parts and a remainder,
 # from its decimal expansion 1.57079632679489661923132169163975144209858469968755...),
@@ -168,9 +188,10 @@ def _acos01(c):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _snap(a, thr):  # pragma: no cover - compiled
-    """``a`` reduced to ``[0, 2π)``, taken as 0 within ``thr`` of 0 or 2π."""
+    """``a`` reduced to ``[0, 2π)``, taken as 0 within ``thr`` of 0 or 2π (a small
+    negative ``a`` is tested before the reduction, which would round it to 2π)."""
     r = a - TWO_PI * np.floor(a * INV_TWO_PI)
-    return 0.0 if (r < thr) | (r > TWO_PI - thr) else r
+    return 0.0 if (r < thr) | (r > TWO_PI - thr) | (abs(a) < thr) else r
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -178,7 +199,8 @@ def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
     """Goal in the start frame, unit radius: ``(x, y, θ, eps)``, θ in [-π, π) (not
     reduced to [0, 2π), so that a small negative heading keeps its relative precision),
     ``eps`` the absolute rounding error of the three (from the size of the coordinates,
-    and of the heading difference where it must be reduced)."""
+    and of the heading difference where it must be reduced), ``ax = max(|Δx|, |Δy|)/ρ``
+    (without the squares that may underflow) and whether the query is not the identity."""
     s, c = _sincos(t0)
     dx = x1 - x0
     dy = y1 - y0
@@ -188,29 +210,36 @@ def _local(x0, y0, t0, x1, y1, t1, rho):  # pragma: no cover - compiled
     th = d - TWO_PI * np.floor((d + PI) * INV_TWO_PI)
     eps = 1e-15 * (abs(x0) + abs(y0) + abs(x1) + abs(y1)) / rho
     eps += 1e-15 * abs(d) if abs(d) > PI else 0.0
-    return x, y, th, eps
+    ax = max(abs(dx), abs(dy)) / rho
+    nz = (dx != 0.0) | (dy != 0.0) | (th != 0.0)
+    return x, y, th, eps, ax, nz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _words(x, y, th, eps):  # pragma: no cover - compiled
-    """All six words at unit radius: 18 segment lengths ``(t, p, q)`` in WORDS order and
-    6 lengths (inf for an infeasible word). ``eps`` is the rounding error of the input
-    (see :func:`_local`)."""
+def _words(x, y, th, eps, ax):  # pragma: no cover - compiled
+    """All six words at unit radius: 18 segment lengths ``(t, p, q)`` in WORDS order, 6
+    lengths (inf for an infeasible word) and the scale of the query. ``eps`` is the
+    rounding error of the input and ``ax`` the larger coordinate offset (see
+    :func:`_local`)."""
     st, ct = _sincos(th)
     # 1 - cos θ without cancellation (sin²θ / (1 + cos θ) where cos θ > 0)
     vers = (st * st / (1.0 + ct)) if ct > 0.0 else (1.0 - ct)
     g = math.sqrt(x * x + y * y)
     # the size of the query (a lower bound on every path's length) and how close to the
     # goal a path must end
-    scale = max(g, abs(th))
-    tol_end = END_RTOL * scale + END_ATOL + eps
+    scale = max(max(g, ax), abs(th))
+    # tolerances relative to the query: the floors and the rounding of the coordinates
+    # count only up to a small fraction of its size
+    eps = min(eps, EPS_RTOL * scale)
+    floor = FLOOR_RTOL * scale
+    tol_end = END_RTOL * scale + min(END_ATOL, floor) + eps
     # snapping the first arc by δ moves the end by at most δ (1 + |g|) (a rotation about
     # the start's circle centre), snapping the last arc by at most δ (about the goal's)
     thr_t = min(ANG_TOL, tol_end / (2.0 * (1.0 + g)))
     thr_q = min(ANG_TOL, 0.5 * tol_end)
     # rounding error of the circle-centre vectors, and the margin of the tests on them
     erel = eps + 1e-15 * (abs(x) + abs(y) + abs(st) + vers)
-    tol = erel + LEN_ATOL
+    tol = erel + min(LEN_ATOL, floor)
     vlx = x - st  # goal L centre - start L centre (0, 1)
     vly = y - vers
     vrx = x + st  # goal R centre - start R centre (0, -1)
@@ -266,7 +295,16 @@ def _words(x, y, th, eps):  # pragma: no cover - compiled
     return (
         (t0, p0, q0, t1, p1, q1, t2, p2, q2, t3, p3, q3, t4, p4, q4, t5, p5, q5),
         (len0, len1, len2, len3, len4, len5),
+        scale,
     )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _in_range(ax, nz, scale, best, r):  # pragma: no cover - compiled
+    """Whether the query lies in the representable range (constants ``MAX_RATIO`` ...);
+    False for NaN."""
+    small = nz & ((scale < MIN_SCALE) | (scale * r < MIN_SIZE))
+    return (ax <= MAX_RATIO) & (best <= MAX_LENGTH_RATIO * scale) & (not small)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -277,15 +315,17 @@ def _min6(lens):  # pragma: no cover - compiled
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _pick(lens):  # pragma: no cover - compiled
-    """Best normalised length, tie bits (bit w: word w tied), representative (first tied)."""
+    """Best normalised length, tie bits (bit w: word w tied), representative (the first
+    word within ``REP_RTOL`` of the best: the shortest, up to rounding)."""
     best = _min6(lens)
     lim = best + TIE_RTOL * best
+    lim_rep = best + REP_RTOL * best
     bits = 0
     rep = 5
     for w in range(5, -1, -1):
         tied = lens[w] <= lim
         bits |= np.int64(tied) << w
-        rep = w if tied else rep
+        rep = w if lens[w] <= lim_rep else rep
     return best, bits, rep
 
 
@@ -338,7 +378,8 @@ def batch_kernel(
     * ``SHORTEST``: ``length[n]``, ``segs[n, 3]`` of the representative ``word[n]`` (int8,
       the first tied word in WORDS order) and ``ties[n, 6]``.
 
-    Unused outputs may be size-0 arrays. The mode test is loop-invariant, so LLVM unswitches
+    Returns the number of queries out of the representable range (see ``_in_range``),
+    whose outputs are NaN (word 0, no ties). Unused outputs may be size-0 arrays. The mode test is loop-invariant, so LLVM unswitches
     it and vectorizes each version of the inner loop. The GIL is released, so threads can
     split a batch. (A ``prange`` version over blocks hits a numba parfors assertion with
     the inlined helpers; on the shared 2-core machine it would gain at most ~1.45x.)
@@ -347,30 +388,41 @@ def batch_kernel(
     buf = np.empty((7, _BLOCK))
     res = np.empty((24, _BLOCK))
     code = np.empty((2, _BLOCK), dtype=np.int64)
+    nbad = 0
     for b0 in range(0, n, _BLOCK):
         m = min(_BLOCK, n - b0)
         _load(start, goal, rho, b0, m, buf)
         x0, y0, t0, x1, y1, t1, rr = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
         for j in range(m):
             r = rr[j]
-            x, y, th, e = _local(x0[j], y0[j], t0[j], x1[j], y1[j], t1[j], r)
-            sg, ln = _words(x, y, th, e)
+            x, y, th, e, ax, nz = _local(x0[j], y0[j], t0[j], x1[j], y1[j], t1[j], r)
+            sg, ln, scale = _words(x, y, th, e, ax)
             if mode == DISTANCE:
-                length[b0 + j] = _min6(ln) * r
+                best = _min6(ln)
+                ok = _in_range(ax, nz, scale, best, r)
+                nbad += np.int64(not ok)
+                length[b0 + j] = best * r if ok else NAN
             elif mode == ALL_WORDS:
+                ok = _in_range(ax, nz, scale, _min6(ln), r)
+                nbad += np.int64(not ok)
                 for w in range(6):
-                    ok = ln[w] < INF
-                    res[w, j] = ln[w] * r
+                    fin = ln[w] < INF
+                    res[w, j] = ln[w] * r if ok else NAN
                     for k in range(3):
-                        res[6 + 3 * w + k, j] = sg[3 * w + k] * r if ok else 0.0
+                        res[6 + 3 * w + k, j] = (sg[3 * w + k] * r if fin else 0.0) if ok else NAN
             else:
                 best, bits, rep = _pick(ln)
-                res[0, j] = best * r
-                res[1, j] = _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r
-                res[2, j] = _select(rep, sg[1], sg[4], sg[7], sg[10], sg[13], sg[16]) * r
-                res[3, j] = _select(rep, sg[2], sg[5], sg[8], sg[11], sg[14], sg[17]) * r
+                ok = _in_range(ax, nz, scale, best, r)
+                nbad += np.int64(not ok)
+                res[0, j] = best * r if ok else NAN
+                a = _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r
+                b = _select(rep, sg[1], sg[4], sg[7], sg[10], sg[13], sg[16]) * r
+                c = _select(rep, sg[2], sg[5], sg[8], sg[11], sg[14], sg[17]) * r
+                res[1, j] = a if ok else NAN
+                res[2, j] = b if ok else NAN
+                res[3, j] = c if ok else NAN
                 code[0, j] = rep
-                code[1, j] = bits
+                code[1, j] = bits if ok else 0
         if mode == ALL_WORDS:
             for j in range(m):
                 i = b0 + j
@@ -389,17 +441,21 @@ def batch_kernel(
                 bits = code[1, j]
                 for w in range(6):
                     ties[i, w] = (bits >> w) & 1
+    return nbad
 
 
 @njit(cache=True, error_model="numpy")
 def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
-    """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units.
+    """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units (NaN
+    out of the representable range).
 
     The same operations as :func:`batch_kernel`, so the same numbers to the last bit.
     """
-    x, y, th, e = _local(x0, y0, t0, x1, y1, t1, r)
-    sg, ln = _words(x, y, th, e)
+    x, y, th, e, ax, nz = _local(x0, y0, t0, x1, y1, t1, r)
+    sg, ln, scale = _words(x, y, th, e, ax)
     best, bits, rep = _pick(ln)
+    if not _in_range(ax, nz, scale, best, r):
+        return rep, NAN, NAN, NAN, NAN, bits
     return (
         rep,
         _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r,

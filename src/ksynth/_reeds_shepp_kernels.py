@@ -61,6 +61,20 @@ END_ATOL = 8e-16
 SMALL_ARC = 0.05
 #: Two words tie when their lengths differ by at most ``TIE_RTOL * L*``.
 TIE_RTOL = 1e-10
+#: The representative is the first word within ``REP_RTOL * L*`` of the shortest (the
+#: shortest up to rounding): a word tied only to ``TIE_RTOL`` is not the returned path.
+REP_RTOL = 1e-13
+#: The floors ``LEN_ATOL``, ``END_ATOL`` count for at most ``FLOOR_RTOL * scale`` and
+#: the rounding of the input coordinates for at most ``EPS_RTOL * scale``, so that no
+#: margin lets a candidate miss a small (or far) query by more than ~1e-9 of its size.
+FLOOR_RTOL = 1e-10
+EPS_RTOL = 1e-9
+#: Representable range, as in :mod:`ksynth._closed_form`; out of it the length is NaN.
+MAX_RATIO = 1e150
+MIN_SCALE = 1e-150
+MAX_LENGTH_RATIO = 1e9
+MIN_SIZE = 1e-290
+NAN = math.nan
 #: A lower bound prunes a word only when it exceeds the best length by
 #: ``PRUNE_RTOL * (1 + best)`` (units of ρ; at least the tie tolerance).
 PRUNE_RTOL = 1e-8
@@ -409,11 +423,11 @@ def _put(lens, segs, k, sg, rev, n, a, b, c, d, e, snap, x, y, phi, tol):
 
 
 @njit(cache=True)
-def _solve(x, y, phi, eps, lens, segs, prune):
+def _solve(x, y, phi, eps, ax, lens, segs, prune):
     """Fill ``lens[48]`` and ``segs[48, 5]`` for the normalised goal ``(x, y, phi)``.
 
     ``eps`` is the absolute rounding error of the goal's normalised coordinates and
-    heading (see :func:`_normalise`).
+    heading, ``ax`` its larger normalised coordinate offset (see :func:`_normalise`).
 
     With ``prune`` a word whose cheap lower bound exceeds the best length found so far by
     more than ``PRUNE_RTOL`` is skipped (its length stays inf); every word within the tie
@@ -437,13 +451,16 @@ def _solve(x, y, phi, eps, lens, segs, prune):
     c = math.cos(phi)
     vers = s * s / (1.0 + c) if c > 0.0 else 1.0 - c  # 1 - cos(phi), without cancellation
     # scale of the query: a lower bound on the length of every path to it
-    scale = max(math.sqrt(x * x + y * y), abs(phi))
-    # a clamped candidate must end this close to the goal
-    tol = END_RTOL * scale + END_ATOL + eps
+    scale = max(max(math.sqrt(x * x + y * y), ax), abs(phi))
+    # the floors and the rounding of the coordinates count only up to a small fraction of
+    # the query's size; a clamped candidate must end this close to the goal
+    eps = min(eps, EPS_RTOL * scale)
+    floor = FLOOR_RTOL * scale
+    tol = END_RTOL * scale + min(END_ATOL, floor) + eps
     # absolute rounding error of the same-side circle-centre vectors, and the margin of
     # the tests on them (at least LEN_ATOL, for goals given on a circle or a line)
     erel = eps + 1e-15 * (abs(x) + abs(y) + abs(s) + vers)
-    eps = erel + LEN_ATOL
+    eps = erel + min(LEN_ATOL, floor)
     llx = x - s
     lly = y - vers
     rrx = x + s
@@ -609,7 +626,9 @@ def _variant_angle(th, k):
 def _normalise(sx, sy, st, gx, gy, gt, r):
     """The goal in the start frame, positions divided by the radius, and the absolute
     rounding error of those positions and of the heading (from the size of the input
-    coordinates, and of the heading difference where it must be reduced)."""
+    coordinates, and of the heading difference where it must be reduced), the larger
+    normalised offset ``max(|Δx|, |Δy|)/ρ`` (no squares to underflow) and whether the
+    query is not the identity."""
     c = math.cos(st)
     s = math.sin(st)
     dx = gx - sx
@@ -620,20 +639,33 @@ def _normalise(sx, sy, st, gx, gy, gt, r):
     dt = gt - st
     if abs(dt) > PI:  # reducing the heading difference rounds in proportion to it
         eps += 1e-15 * abs(dt)
-    return x, y, _wrap_any(dt), eps
+    ax = max(abs(dx), abs(dy)) / r
+    p = _wrap_any(dt)
+    nz = (dx != 0.0) or (dy != 0.0) or (p != 0.0)
+    return x, y, p, eps, ax, nz
+
+
+@njit(cache=True, inline="always")
+def _in_range(x, y, p, ax, nz, best, r):
+    """Whether the query lies in the representable range (False for NaN)."""
+    scale = max(max(math.sqrt(x * x + y * y), ax), abs(p))
+    if nz and (scale < MIN_SCALE or scale * r < MIN_SIZE):
+        return False
+    return ax <= MAX_RATIO and best <= MAX_LENGTH_RATIO * scale
 
 
 @njit(cache=True, inline="always")
 def _pick(lens, best, ties_row):
-    """Mark ties in ``ties_row`` and return the representative (lowest tied slot)."""
+    """Mark ties in ``ties_row`` and return the representative: the lowest slot within
+    ``REP_RTOL`` of the best (the shortest word up to rounding)."""
     lim = best + TIE_RTOL * best
+    lim_rep = best + REP_RTOL * best
     rep = -1
     for k in range(NWORDS):
-        tied = lens[k] <= lim
-        ties_row[k] = tied
-        if tied and rep < 0:
+        ties_row[k] = lens[k] <= lim
+        if rep < 0 and lens[k] <= lim_rep:
             rep = k
-    return rep
+    return max(rep, 0)
 
 
 # Queries per parallel work item; a batch of at most one block runs serially (a parallel
@@ -647,10 +679,11 @@ def _distance_rows(start, goal, radius, out, lo, hi):
     segs = np.empty((NWORDS, NSEG))
     for i in range(lo, hi):
         r = radius[i]
-        x, y, p, e = _normalise(
+        x, y, p, e, ax, nz = _normalise(
             start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
         )
-        out[i] = r * _solve(x, y, p, e, lens, segs, True)
+        best = _solve(x, y, p, e, ax, lens, segs, True)
+        out[i] = r * best if _in_range(x, y, p, ax, nz, best, r) else NAN
 
 
 @njit(cache=True)
@@ -659,15 +692,16 @@ def _shortest_rows(start, goal, radius, length, word, segments, ties, lo, hi):
     segs = np.empty((NWORDS, NSEG))
     for i in range(lo, hi):
         r = radius[i]
-        x, y, p, e = _normalise(
+        x, y, p, e, ax, nz = _normalise(
             start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
         )
-        best = _solve(x, y, p, e, lens, segs, True)
+        best = _solve(x, y, p, e, ax, lens, segs, True)
         rep = _pick(lens, best, ties[i])
-        length[i] = r * best
+        ok = _in_range(x, y, p, ax, nz, best, r)
+        length[i] = r * best if ok else NAN
         word[i] = rep
         for j in range(NSEG):
-            segments[i, j] = r * segs[rep, j]
+            segments[i, j] = r * segs[rep, j] if ok else NAN
 
 
 @njit(cache=True)
@@ -676,15 +710,16 @@ def _all_rows(start, goal, radius, lengths, segments, lo, hi):
     segs = np.zeros((NWORDS, NSEG))
     for i in range(lo, hi):
         r = radius[i]
-        x, y, p, e = _normalise(
+        x, y, p, e, ax, nz = _normalise(
             start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
         )
         segs[:, :] = 0.0
-        _solve(x, y, p, e, lens, segs, False)
+        best = _solve(x, y, p, e, ax, lens, segs, False)
+        f = r if _in_range(x, y, p, ax, nz, best, r) else NAN
         for k in range(NWORDS):
-            lengths[i, k] = r * lens[k]
+            lengths[i, k] = f * lens[k]
             for j in range(NSEG):
-                segments[i, k, j] = r * segs[k, j]
+                segments[i, k, j] = f * segs[k, j]
 
 
 @njit(cache=True, parallel=True)
@@ -739,12 +774,15 @@ def all_kernel(start, goal, radius, lengths, segments):
 
 @njit(cache=True)
 def shortest_scalar(sx, sy, st, gx, gy, gt, r):
-    """One query: ``(word, length, s0, s1, s2, s3, s4)`` (segments in length units)."""
+    """One query: ``(word, length, s0, s1, s2, s3, s4)`` (segments in length units; NaN
+    out of the representable range)."""
     lens = np.empty(NWORDS)
     segs = np.empty((NWORDS, NSEG))
     ties = np.empty(NWORDS, dtype=np.bool_)
-    x, y, p, e = _normalise(sx, sy, st, gx, gy, gt, r)
-    best = _solve(x, y, p, e, lens, segs, True)
+    x, y, p, e, ax, nz = _normalise(sx, sy, st, gx, gy, gt, r)
+    best = _solve(x, y, p, e, ax, lens, segs, True)
     rep = _pick(lens, best, ties)
+    if not _in_range(x, y, p, ax, nz, best, r):
+        return rep, NAN, NAN, NAN, NAN, NAN, NAN
     row = segs[rep]
     return rep, r * best, r * row[0], r * row[1], r * row[2], r * row[3], r * row[4]

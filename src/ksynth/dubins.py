@@ -68,7 +68,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import systems
-from ._closed_form import ShortestPaths, prepare, scalar_query
+from ._closed_form import (
+    OutOfRangeError,
+    ShortestPaths,
+    check_batch,
+    prepare,
+    raise_out_of_range,
+    scalar_query,
+)
 from .controls import System
 from .errors import ShapeError
 from .path import Path
@@ -77,6 +84,7 @@ __all__ = [
     "ANG_TOL",
     "TIE_RTOL",
     "WORDS",
+    "OutOfRangeError",
     "all_words",
     "distance",
     "shortest",
@@ -162,11 +170,15 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """
     q = scalar_query(start, goal, radius)
     if q is not None:
-        return float(_k().shortest_scalar(*q)[4])
+        d = _k().shortest_scalar(*q)[4]
+        if d != d:
+            raise_out_of_range(q[:3], q[3:6], q[6])
+        return float(d)
     lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     out = np.empty(rho.shape[0])
     k = _k()
-    k.batch_kernel(k.DISTANCE, st, gl, rho, out, _E2, _E3, _EI, _E2, _EB)
+    bad = k.batch_kernel(k.DISTANCE, st, gl, rho, out, _E2, _E3, _EI, _E2, _EB)
+    check_batch(bad, out, st, gl, rho, lead)
     if not lead:
         return float(out[0])
     return out.reshape(lead)
@@ -225,7 +237,8 @@ def _all_words_segments(
     lens = np.empty((n, 6))
     segs = np.empty((n, 6, 3))
     k = _k()
-    k.batch_kernel(k.ALL_WORDS, st, gl, rho, _E1, lens, segs, _EI, _E2, _EB)
+    bad = k.batch_kernel(k.ALL_WORDS, st, gl, rho, _E1, lens, segs, _EI, _E2, _EB)
+    check_batch(bad, lens[:, 0], st, gl, rho, lead)
     return lens.reshape((*lead, 6)), segs.reshape((*lead, 6, 3))
 
 
@@ -277,7 +290,8 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
     length = np.empty(n)
     ties = np.empty((n, 6), dtype=np.bool_)
     k = _k()
-    k.batch_kernel(k.SHORTEST, st, gl, rho, length, _E2, _E3, word, segs, ties)
+    bad = k.batch_kernel(k.SHORTEST, st, gl, rho, length, _E2, _E3, word, segs, ties)
+    check_batch(bad, length, st, gl, rho, lead)
     return ShortestPaths(
         start=st_b,
         goal=gl_b,
@@ -352,7 +366,9 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
                 f"the leading shape is {lead} (use shortest() for batches)"
             )
         q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
-    w, t, p, s, _, _ = _k().shortest_scalar(*q)
+    w, t, p, s, d, _ = _k().shortest_scalar(*q)
+    if d != d:
+        raise_out_of_range(q[:3], q[3:6], q[6])
     word = WORDS[w]
     names: list[str] = []
     durs: list[float] = []

@@ -100,7 +100,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import systems
-from ._closed_form import ShortestPaths, prepare, scalar_query
+from ._closed_form import (
+    OutOfRangeError,
+    ShortestPaths,
+    check_batch,
+    prepare,
+    raise_out_of_range,
+    scalar_query,
+)
 from .controls import System
 from .errors import ShapeError
 from .path import Path, format_word
@@ -112,6 +119,7 @@ __all__ = [
     "SIGNS",
     "TIE_RTOL",
     "WORDS",
+    "OutOfRangeError",
     "all_words",
     "distance",
     "shortest",
@@ -236,10 +244,14 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """
     q = scalar_query(start, goal, radius)
     if q is not None:
-        return float(_k().shortest_scalar(*q)[1])
+        d = _k().shortest_scalar(*q)[1]
+        if d != d:
+            raise_out_of_range(q[:3], q[3:6], q[6])
+        return float(d)
     lead, _, _, _, st, gl, rho = prepare(start, goal, radius)
     out = np.empty(rho.shape[0])
     _k().distance_kernel(st, gl, rho, out)
+    check_batch(int(np.isnan(out).sum()), out, st, gl, rho, lead)
     if not lead:
         return float(out[0])
     return out.reshape(lead)
@@ -258,6 +270,7 @@ def _all_words_segments(
     lens = np.empty((n, 48))
     segs = np.empty((n, 48, 5))
     _k().all_kernel(st, gl, rho, lens, segs)
+    check_batch(int(np.isnan(lens[:, 0]).sum()), lens[:, 0], st, gl, rho, lead)
     return lens.reshape((*lead, 48)), segs.reshape((*lead, 48, 5))
 
 
@@ -352,6 +365,7 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
     segs = np.empty((n, 5))
     ties = np.empty((n, 48), dtype=np.bool_)
     _k().shortest_kernel(st, gl, rho, length, word, segs, ties)
+    check_batch(int(np.isnan(length).sum()), length, st, gl, rho, lead)
     return ShortestPaths(
         start=st_b,
         goal=gl_b,
@@ -424,7 +438,9 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
     else:
         q = fast
-    w, _, *seg = _k().shortest_scalar(*q)
+    w, d, *seg = _k().shortest_scalar(*q)
+    if d != d:
+        raise_out_of_range(q[:3], q[3:6], q[6])
     letters = LETTERS[w]
     segs = [
         (letter + ("+" if s > 0.0 else "-"), abs(s))
