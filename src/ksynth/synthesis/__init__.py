@@ -7,12 +7,22 @@ varies (references §0.1, §5.1).
 from .atlas import Atlas, atlas
 from .classify import Classification, Side, classify
 from .curves import SwitchingCurve, trace_cut
-from .map import CONVENTION, STATUS, IncompleteSynthesisWarning, SynthesisMap, synthesis
+from .map import (
+    CONVENTION,
+    DEFAULT_MAX_MEMORY,
+    STATUS,
+    IncompleteSynthesisWarning,
+    SynthesisMap,
+    SynthesisTooLargeError,
+    estimate_memory,
+    synthesis,
+)
 from .regions import Region
 from .seed import SeedProcedure, seed_procedure
 
 __all__ = [
     "CONVENTION",
+    "DEFAULT_MAX_MEMORY",
     "STATUS",
     "Atlas",
     "Classification",
@@ -22,8 +32,10 @@ __all__ = [
     "Side",
     "SwitchingCurve",
     "SynthesisMap",
+    "SynthesisTooLargeError",
     "atlas",
     "classify",
+    "estimate_memory",
     "seed_procedure",
     "synthesis",
     "trace_cut",

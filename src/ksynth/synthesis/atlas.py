@@ -16,7 +16,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from ..controls import System
-from .map import CONVENTION, _grid
+from .map import (
+    BASE_BYTES,
+    CONVENTION,
+    DEFAULT_MAX_MEMORY,
+    _bytes_per_cell,
+    _check_memory,
+    _grid,
+    _resolution,
+)
 from .oracle import ClosedForm
 
 Array = NDArray[np.float64]
@@ -68,6 +76,7 @@ def atlas(
     *,
     extent: Sequence[float] = (-4.0, 4.0, -4.0, 4.0),
     resolution: int | Sequence[int] = 101,
+    max_memory: float = DEFAULT_MAX_MEMORY,
 ) -> Atlas:
     """Exact optimal words and lengths for every start of a ``(θ, y, x)`` grid.
 
@@ -79,10 +88,26 @@ def atlas(
         Start headings of the slices.
     extent : (xmin, xmax, ymin, ymax)
     resolution : int or (nx, ny)
+        Grid nodes per axis (ints >= 2).
+    max_memory : float
+        Limit (bytes) on the estimated peak memory, checked before anything is allocated:
+        ``(128 + 2 W)`` bytes per start (``W`` words) plus
+        :data:`~ksynth.synthesis.map.BASE_BYTES`; measured peak resident growth 119 bytes
+        per start for Dubins, 177 for Reeds–Shepp (8 slices of 401² and 801²). Default
+        4 GiB.
 
     Returns
     -------
     Atlas
+
+    Raises
+    ------
+    NonFiniteError, ShapeError, DomainError
+        For bad ``theta``, ``extent`` or ``resolution`` (see :func:`~ksynth.synthesis.synthesis`).
+    ControlSetError
+        If ``system`` is not, up to scale, the Dubins or Reeds–Shepp car.
+    SynthesisTooLargeError
+        If the estimate exceeds ``max_memory``.
 
     Examples
     --------
@@ -97,8 +122,12 @@ def atlas(
     th = np.atleast_1d(th)
     if th.ndim != 1:
         raise _validate.ShapeError(f"theta must be 1-D, got shape {th.shape}")
-    x, y = _grid(extent, resolution)
     oracle = ClosedForm.for_system(system)
+    nx, ny = _resolution(resolution)
+    cells = len(th) * nx * ny
+    need = int(_bytes_per_cell(system) * cells) + BASE_BYTES
+    _check_memory(need, cells, system, resolution, max_memory, f" × {len(th)} slices")
+    x, y = _grid(extent, resolution)
     tt, yy, xx = np.meshgrid(th, y, x, indexing="ij")
     sp = oracle.module.shortest(np.stack([xx, yy, tt], axis=-1), np.zeros(3), oracle.radius)
     return Atlas(system, th, y, x, oracle.words, sp.word, sp.length, sp.ties)

@@ -32,6 +32,7 @@ from ..errors import (
     DimensionMismatchError,
     DomainError,
     NoMinimizerError,
+    NonFiniteError,
     ShapeError,
     UnreachableGoalError,
 )
@@ -42,7 +43,16 @@ from .regions import Region, mask_polygons
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVENTION", "STATUS", "IncompleteSynthesisWarning", "SynthesisMap", "synthesis"]
+__all__ = [
+    "CONVENTION",
+    "DEFAULT_MAX_MEMORY",
+    "STATUS",
+    "IncompleteSynthesisWarning",
+    "SynthesisMap",
+    "SynthesisTooLargeError",
+    "estimate_memory",
+    "synthesis",
+]
 
 CONVENTION = "goal at the origin with heading 0; start (x, y, θ) varies"
 
@@ -246,18 +256,135 @@ class SynthesisMap:
         self.to_xarray().to_zarr(path, mode="w", consolidated=False)
 
 
-def _grid(extent: Sequence[float], resolution: int | Sequence[int]) -> tuple[Array, Array]:
+#: Default of :func:`synthesis`'s ``max_memory``: 4 GiB.
+DEFAULT_MAX_MEMORY = 4 * 2**30
+
+
+class SynthesisTooLargeError(DomainError):
+    """The grid asked of :func:`synthesis` would need more memory than ``max_memory``."""
+
+
+def _resolution(resolution: Any) -> tuple[int, int]:
+    """``(nx, ny)`` from an int or a pair of ints, each >= 2 (else a ksynth error)."""
+    if isinstance(resolution, bool | np.bool_):
+        raise DomainError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}")
+    try:
+        res = np.atleast_1d(np.asarray(resolution))
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}") from exc
+    if res.shape == (1,):
+        res = np.array([res[0], res[0]])
+    if res.shape != (2,):
+        raise ShapeError(
+            f"resolution must be an int >= 2 or a pair (nx, ny), got shape {res.shape}: "
+            f"{resolution!r}"
+        )
+    if res.dtype.kind == "f" and not np.all(np.isfinite(res)):
+        raise NonFiniteError(f"resolution must be finite, got {resolution!r}")
+    if res.dtype.kind not in "iu" or any(isinstance(r, bool | np.bool_) for r in res.tolist()):
+        raise DomainError(
+            f"resolution must be an int >= 2 or (nx, ny) of ints, got {resolution!r} "
+            f"(dtype {res.dtype})"
+        )
+    if np.any(res < 2):
+        raise DomainError(f"resolution must be >= 2 nodes per axis, got {resolution!r}")
+    return int(res[0]), int(res[1])
+
+
+def _theta(theta: Any) -> float:
+    th = _validate.finite(theta, "theta")
+    if th.shape != ():
+        raise ShapeError(f"theta must be one heading (a scalar, radians), got shape {th.shape}")
+    return float(th)
+
+
+def estimate_memory(system: System, resolution: int | Sequence[int]) -> int:
+    """Peak memory (bytes) that :func:`synthesis` needs for ``system`` on this grid.
+
+    Closed forms (``W`` words of at most ``K`` segments: Dubins 6 and 3, Reeds–Shepp 48
+    and 5): ``(128 + 2 W)`` bytes per cell, plus the word-length temporaries of one block
+    of :data:`CHUNK_CELLS` cells (``16 W (K + 1)`` bytes per cell of the block), plus
+    :data:`BASE_BYTES`. Measured growth of the peak resident memory between 1001² and
+    1601² grids (θ = 0, curves traced): 122 bytes per cell for Dubins, 159 for
+    Reeds–Shepp (the estimate's 140 and 224 leave room for more tie classes, whose region
+    masks take a byte per cell each), and a fixed part of about 53 MB for Reeds–Shepp.
+    Maps by continuation: :data:`CONTINUATION_BYTES_PER_CELL` per cell (Python objects
+    per node: tie sets, candidates; measured tracemalloc peak growth 680 bytes per cell
+    for the differential drive between 17² and 33²).
+
+    Parameters
+    ----------
+    system : System
+    resolution : int or (nx, ny)
+
+    Returns
+    -------
+    int
+        Estimated peak bytes.
+    """
+    nx, ny = _resolution(resolution)
+    try:
+        closed = ClosedForm.for_system(system)
+    except ControlSetError:
+        return int(CONTINUATION_BYTES_PER_CELL * nx * ny) + BASE_BYTES
+    w = len(closed.words)
+    k = max(len(letters) for letters in closed.letters)
+    block = min(CHUNK_CELLS, nx * ny) * 16 * w * (k + 1)
+    return int(_bytes_per_cell(system) * nx * ny) + block + BASE_BYTES
+
+
+#: Fixed part of :func:`estimate_memory` (curves, word tables, compiled kernels' buffers): bytes.
+BASE_BYTES = 32 * 2**20
+#: Bytes per cell of a map by continuation (see :func:`estimate_memory`).
+CONTINUATION_BYTES_PER_CELL = 2048
+
+
+def _bytes_per_cell(system: System) -> float:
+    try:
+        closed = ClosedForm.for_system(system)
+    except ControlSetError:
+        return CONTINUATION_BYTES_PER_CELL
+    return 128.0 + 2.0 * len(closed.words)
+
+
+def _check_memory(
+    need: int, cells: int, system: System, resolution: Any, max_memory: float, what: str = ""
+) -> None:
+    """Raise :class:`SynthesisTooLargeError` if ``need`` bytes exceed ``max_memory``."""
+    limit = _validate.positive(max_memory, "max_memory")
+    if limit.shape != ():
+        raise ShapeError(f"max_memory must be a scalar (bytes), got shape {limit.shape}")
+    if need > float(limit):
+        raise SynthesisTooLargeError(
+            f"resolution {resolution!r}{what} ({cells:,} cells) needs about "
+            f"{need / 2**30:.3g} GiB ({_bytes_per_cell(system):.0f} bytes per cell for "
+            f"{system.name!r}), over the limit max_memory = {float(limit) / 2**30:.3g} GiB; "
+            "lower resolution, or raise max_memory"
+        )
+
+
+def _grid(
+    extent: Sequence[float],
+    resolution: int | Sequence[int],
+    system: System | None = None,
+    max_memory: float = DEFAULT_MAX_MEMORY,
+) -> tuple[Array, Array]:
     ext = _validate.finite(extent, "extent")
     if ext.shape != (4,):
         raise ShapeError(f"extent must be (xmin, xmax, ymin, ymax), got shape {ext.shape}")
     if not (ext[0] < ext[1] and ext[2] < ext[3]):
-        raise DomainError(f"extent must have xmin < xmax and ymin < ymax, got {tuple(ext)}")
-    res = np.atleast_1d(np.asarray(resolution))
-    if res.shape == (1,):
-        res = np.array([res[0], res[0]])
-    if res.shape != (2,) or res.dtype.kind not in "iu" or np.any(res < 2):
-        raise DomainError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}")
-    return np.linspace(ext[0], ext[1], int(res[0])), np.linspace(ext[2], ext[3], int(res[1]))
+        raise DomainError(
+            f"extent must have xmin < xmax and ymin < ymax, got {tuple(ext.tolist())}"
+        )
+    nx, ny = _resolution(resolution)
+    if system is not None:
+        _check_memory(estimate_memory(system, (nx, ny)), nx * ny, system, resolution, max_memory)
+    dx, dy = (ext[1] - ext[0]) / (nx - 1), (ext[3] - ext[2]) / (ny - 1)
+    if not (dx > 0 and dy > 0):  # an extent too narrow for the grid to have distinct nodes
+        raise DomainError(
+            f"extent {tuple(ext.tolist())} is too narrow for resolution {(nx, ny)}: nodes coincide"
+        )
+    return np.linspace(ext[0], ext[1], nx), np.linspace(ext[2], ext[3], ny)
 
 
 def synthesis(
@@ -269,6 +396,7 @@ def synthesis(
     progress: Callable[[float, str], None] | None = None,
     curves: bool = True,
     trace: bool = True,
+    max_memory: float = DEFAULT_MAX_MEMORY,
 ) -> SynthesisMap:
     """The control synthesis of ``system`` on the slice of start heading ``theta``.
 
@@ -285,17 +413,31 @@ def synthesis(
         Start heading (radians).
     extent : (xmin, xmax, ymin, ymax)
     resolution : int or (nx, ny)
-        Grid nodes per axis (>= 2).
+        Grid nodes per axis (ints >= 2).
     progress : callable, optional
         ``progress(fraction, message)`` is called as the stages finish.
     curves : bool
         Locate and type the switching curves (default True).
     trace : bool
         Trace cut curves by predictor–corrector between their grid crossings.
+    max_memory : float
+        Limit (bytes) on the estimated peak memory, checked before anything is allocated
+        (:func:`estimate_memory`); default :data:`DEFAULT_MAX_MEMORY` (4 GiB).
 
     Returns
     -------
     SynthesisMap
+
+    Raises
+    ------
+    DimensionMismatchError
+        If ``system`` is not a planar system.
+    NonFiniteError, ShapeError, DomainError
+        For a non-finite or non-scalar ``theta``; an ``extent`` that is not four finite
+        numbers with ``xmin < xmax`` and ``ymin < ymax``; a ``resolution`` that is not an
+        int >= 2 or a pair of them; a ``max_memory`` that is not positive.
+    SynthesisTooLargeError
+        (a ``DomainError``) If the estimated memory exceeds ``max_memory``.
 
     Examples
     --------
@@ -310,11 +452,9 @@ def synthesis(
         raise DimensionMismatchError(
             f"synthesis maps orientation slices of planar systems; got {getattr(system, 'name', system)!r}"
         )
-    th = float(_validate.finite(theta, "theta"))
-    x, y = _grid(extent, resolution)
+    th = _theta(theta)
+    x, y = _grid(extent, resolution, system, max_memory)
     report = progress or (lambda f, m: None)
-    xx, yy = np.meshgrid(x, y)
-    starts = np.stack([xx, yy, np.full_like(xx, th)], axis=-1)
     oracle: Oracle
     closed: ClosedForm | None
     try:
@@ -323,25 +463,16 @@ def synthesis(
         closed = None
     if closed is not None:
         oracle = closed
-        lens, segs = closed.lengths_segments(starts)  # (ny, nx, W), (ny, nx, W, K)
+        word, best, rep_segs, tied, mu = _closed_form_cells(closed, th, x, y)
         report(0.3, "word lengths")
-        best = lens.min(axis=-1)
-        tied = _curves.tied(lens)
-        word = np.argmax(tied, axis=-1).astype(np.int16)
-        rep_segs = np.take_along_axis(segs, word[..., None, None].astype(np.intp), axis=-2)[
-            ..., 0, :
-        ]
         tie, class_masks = _tie_classes(tied)
-        flat_idx, flat_dur = oracle.slots(
-            word.reshape(-1).astype(np.intp), rep_segs.reshape(-1, rep_segs.shape[-1])
-        )
-        mu, _ = multipliers(system, starts.reshape(-1, 3), flat_idx, flat_dur)
-        mu = mu.reshape((*best.shape, 3))
+        del tied
         status = np.zeros(best.shape, dtype=np.int8)  # every start reaches the goal
         infimum = best
     else:
         from .continuation import ContinuationOracle, continuation_labels
 
+        xx, yy = np.meshgrid(x, y)
         solved = continuation_labels(system, th, x, y, progress=report)
         oracle = ContinuationOracle(system, th, x, y, solved)
         word = solved.word.astype(np.int16)
@@ -399,13 +530,55 @@ def synthesis(
     )
 
 
+#: Grid cells whose word lengths are evaluated at once (bounds the ``(cells, W, K)``
+#: temporaries of the closed forms).
+CHUNK_CELLS = 1 << 13
+
+
+def _closed_form_cells(
+    closed: ClosedForm, theta: float, x: Array, y: Array
+) -> tuple[NDArray[np.int16], Array, Array, NDArray[np.bool_], Array]:
+    """Per-cell representative word, length, segments, tie mask and multipliers.
+
+    Evaluated over blocks of rows (:data:`CHUNK_CELLS` cells) so that only the reduced
+    arrays are held for the whole grid: ``word (ny, nx)``, ``length (ny, nx)``,
+    ``segments (ny, nx, K)``, ``tied (ny, nx, W)`` and ``mu (ny, nx, 3)``.
+    """
+    ny, nx, nw = len(y), len(x), len(closed.words)
+    word = np.empty((ny, nx), dtype=np.int16)
+    best = np.empty((ny, nx))
+    tied = np.empty((ny, nx, nw), dtype=bool)
+    mu = np.empty((ny, nx, 3))
+    rep_segs: Array | None = None
+    rows = max(1, CHUNK_CELLS // nx)
+    for j0 in range(0, ny, rows):
+        j1 = min(ny, j0 + rows)
+        xx, yy = np.meshgrid(x, y[j0:j1])
+        st = np.stack([xx, yy, np.full_like(xx, theta)], axis=-1)  # (r, nx, 3)
+        lens, segs = closed.lengths_segments(st)  # (r, nx, W), (r, nx, W, K)
+        if rep_segs is None:
+            rep_segs = np.empty((ny, nx, segs.shape[-1]))
+        best[j0:j1] = lens.min(axis=-1)
+        tm = _curves.tied(lens)
+        tied[j0:j1] = tm
+        w = np.argmax(tm, axis=-1)
+        word[j0:j1] = w
+        rs = np.take_along_axis(segs, w[..., None, None], axis=-2)[..., 0, :]
+        rep_segs[j0:j1] = rs
+        idx, dur = closed.slots(w.reshape(-1), rs.reshape(-1, rs.shape[-1]))
+        m, _ = multipliers(closed.system, st.reshape(-1, 3), idx, dur)
+        mu[j0:j1] = m.reshape((j1 - j0, nx, 3))
+    assert rep_segs is not None  # ny >= 2
+    return word, best, rep_segs, tied, mu
+
+
 def _tie_classes(tied: NDArray[np.bool_]) -> tuple[NDArray[np.int32], list[NDArray[np.bool_]]]:
     """Tie-class index per node and the word mask of each class, from ``tied (ny, nx, W)``."""
     w = tied.shape[-1]
-    if w <= 64:  # pack each node's tie set into one integer
-        bits = (tied.astype(np.uint64) << np.arange(w, dtype=np.uint64)).sum(
-            axis=-1, dtype=np.uint64
-        )
+    if w <= 64:  # pack each node's tie set into one integer, a word at a time
+        bits = np.zeros(tied.shape[:-1], dtype=np.uint64)
+        for b in range(w):
+            bits |= tied[..., b].astype(np.uint64) << np.uint64(b)
         codes, inverse = np.unique(bits, return_inverse=True)
         masks = [((int(cd) >> np.arange(w)) & 1).astype(bool) for cd in codes]
     else:
