@@ -115,8 +115,6 @@ def test_extreme_scale_moderate_shape(mod, s, off, e):
         (rs, (0, 0, 0), (1, 0, 0), 1e-300),
         (dubins, (0, 0, 0), (1e-200, 0, 0), 1.0),  # squares underflow
         (rs, (0, 0, 0), (0, 1e-200, 0), 1.0),
-        (dubins, (0, 0, 0), (0, 1e-12, 0), 1.0),  # a loop 6e12 times the query
-        (rs, (0, 0, 0), (0, 1e-22, 0), 1.0),  # 2.8e-11 long: 2.8e11 times the query
     ],
 )
 def test_out_of_range_examples_raise(mod, s, g, r):
@@ -135,8 +133,17 @@ def test_reported_examples_in_range():
     # arc that ended halfway); any shorter path cannot reach a goal 1 away
     d, p = check_extreme(rs, (1, 0, 0), (0, 0, 0), 1e15)
     assert d == 1.0 and p.word == "S-"
-    with pytest.raises(dubins.OutOfRangeError):  # a loop of 2π 1e15 around a goal 1 away
-        dubins.distance((1, 0, 0), (0, 0, 0), 1e15)
+    # a loop of 2π 1e15 around a goal 1 behind: exact to the rounding of its own length
+    d, _ = check_extreme(dubins, (1, 0, 0), (0, 0, 0), 1e15)
+    assert d == pytest.approx(TWO_PI * 1e15 + 1, rel=1e-15)
+    # loops around tiny queries are answered, not refused (a synthesis grid node at the
+    # goal with a tiny heading, a goal 1e-12 ρ to the side)
+    d, _ = check_extreme(dubins, (0, 0, 0), (0, 1e-12, 0), 1.0)
+    assert d == pytest.approx(TWO_PI + 1e-12, rel=1e-15)
+    d, _ = check_extreme(dubins, (0, 0, 3.3e-112), (0, 0, 0), 1.0)
+    assert d == pytest.approx(TWO_PI, rel=1e-15)
+    d, _ = check_extreme(rs, (0, 0, 0), (0, 1e-22, 0), 1.0)
+    assert d == pytest.approx(math.sqrt(8e-22), rel=1e-9)  # L+ R+ | L- R-: 4 sqrt(y/2)
     d, p = check_extreme(dubins, (0, 0, 0), (1, 0, 0), 1e15)
     assert d == 1.0 and p.word == "S"
     # far and huge: the straight line dominates, the path still ends on the goal

@@ -20,8 +20,6 @@ from ksynth import Path, dubins, se2, systems
 from ksynth.errors import NonFiniteError, NonPositiveError, ShapeError
 
 OutOfRange = dubins.OutOfRangeError
-#: a returned path is at most this many times longer than its query (beyond: raises)
-MAX_LENGTH_RATIO = 1e9
 
 TWO_PI = 2.0 * math.pi
 WORDS = dubins.WORDS
@@ -306,9 +304,9 @@ def test_near_coincident_sideways():
             p = dubins.shortest_path((0, 0, 0), (0, side, 0), r)
             assert p.word == "LSL"
             assert pose_error(p.end(), (0, side, 0)) <= 1e-15 * (1 + p.length)
-        # 1e-12 to the side the loop is 6e12 times the query: out of range
-        with pytest.raises(OutOfRange, match="radius"):
-            dubins.distance((0, 0, 0), (0, 1e-12 * r, 0), r)
+        # 1e-12 to the side: the same loop, exact to the rounding of its own length
+        d = dubins.distance((0, 0, 0), (0, 1e-12 * r, 0), r)
+        assert abs(d - (TWO_PI * r + 1e-12 * r)) <= 4e-16 * d
 
 
 # -- tiny queries: tolerances relative to the query (sizes in radii) -------------------------
@@ -318,8 +316,7 @@ TINY_SCALES = [1e-14, 1e-12, 1e-10, 1e-8, 1e-6]
 
 def agree(s, g, r):
     """distance, shortest, all_words and shortest_path on one query: (d, tie names, path),
-    or None when the query is out of range (its shortest path more than 1e9 times longer
-    than the query: then every form raises)."""
+    or None when the query is out of the representable range (then every form raises)."""
     try:
         d = dubins.distance(s, g, r)
     except OutOfRange:
@@ -341,17 +338,20 @@ def test_tiny_query_examples():
     r = 50.0
     d, _, p = agree((0, 0, 0), (1e-12, 0, 0), r)  # was 0
     assert d == 1e-12 and p.word == "S"
-    for side in (1e-11, -1e-11):  # was 0; one full turn, 3e13 times the query: refused
-        assert agree((0, 0, 0), (0, side, 0), r) is None
+    for side in (1e-11, -1e-11):  # was 0; one full turn plus the offset
+        d, ties, _ = agree((0, 0, 0), (0, side, 0), r)
+        assert d == pytest.approx(TWO_PI * r + 1e-11, rel=1e-15) and ties == ("LSL", "RSR")
     for side in (1e-6, -1e-6):  # one full turn plus the offset
         d, ties, _ = agree((0, 0, 0), (0, side, 0), r)
         assert d == pytest.approx(TWO_PI * r + 1e-6, rel=1e-15) and ties == ("LSL", "RSR")
     # was 1e-10 ("LR", missing by 1e-12): 2e-14 radii to the side of 2e-12 radii ahead is
     # beyond every short path (a path of length L deviates sideways by at most ~L²/2)
-    assert agree((0, 0, 0), (1e-10, 1e-12, 0), r) is None  # refused: a loop
+    d, _, _ = agree((0, 0, 0), (1e-10, 1e-12, 0), r)  # a loop
+    assert d > TWO_PI * r * (1 - 1e-15)
     d, _, _ = agree((0, 0, 0), (1e-6, 1e-8, 0), r)
     assert d > TWO_PI * r
-    assert agree((0, 0, 0), (0, 0, 1e-13), r) is None  # was 0; a loop: refused
+    d, ties, _ = agree((0, 0, 0), (0, 0, 1e-13), r)  # was 0; a turn in place: 2πρ
+    assert d == pytest.approx(TWO_PI * r, rel=1e-15) and "LRL" in ties
     d, ties, _ = agree((0, 0, 0), (0, 0, 1e-8), r)
     assert d == pytest.approx(TWO_PI * r, rel=1e-15) and "LRL" in ties
 
@@ -360,22 +360,15 @@ def test_tiny_query_examples():
 @pytest.mark.parametrize("scale", TINY_SCALES)
 def test_tiny_degenerate_queries_are_exact(scale, radius):
     r, x = radius, scale * radius
-    loop_ok = TWO_PI / scale <= MAX_LENGTH_RATIO  # a full loop is in range
     # straight ahead: |x|; straight behind: one full turn plus |x| (LSL = RSR)
     d, _, p = agree((0, 0, 0), (x, 0, 0), r)
     assert d == pytest.approx(x, rel=1e-14) and p.word == "S"
-    got = agree((0, 0, 0), (-x, 0, 0), r)
-    assert (got is not None) == loop_ok
-    if got:
-        d, ties, _ = got
-        assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties[:2] == ("LSL", "RSR")
+    d, ties, _ = agree((0, 0, 0), (-x, 0, 0), r)
+    assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties[:2] == ("LSL", "RSR")
     # sideways by x: LSL (or RSR) with a full turn, 2πρ + x
     for side in (x, -x):
-        got = agree((0, 0, 0), (0, side, 0), r)
-        assert (got is not None) == loop_ok
-        if got:
-            d, ties, p = got
-            assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties == ("LSL", "RSR")
+        d, ties, p = agree((0, 0, 0), (0, side, 0), r)
+        assert d == pytest.approx(TWO_PI * r + x, rel=1e-14) and ties == ("LSL", "RSR")
     # on a turning circle, 1 - cos a accurate: one arc a ρ at every scale; the naive
     # 1 - cos a (0 for a < 1e-8) puts the goal off the circle by up to 1e-16 ρ, which is
     # a different goal once that is not small against the query: then only the rule holds
@@ -389,11 +382,8 @@ def test_tiny_degenerate_queries_are_exact(scale, radius):
                 assert d == pytest.approx(a * r, rel=1e-12) and p.word == word
     # a turn in place by ±a: LRL (RLR) of arcs a/4, 2π - a/2, a/4 has length exactly 2π
     for phi, word in ((a, "LRL"), (-a, "RLR")):
-        got = agree((0, 0, 0), (0, 0, phi), r)
-        assert (got is not None) == loop_ok
-        if got:
-            d, ties, _ = got
-            assert d == pytest.approx(TWO_PI * r, rel=1e-14) and word in ties
+        d, ties, _ = agree((0, 0, 0), (0, 0, phi), r)
+        assert d == pytest.approx(TWO_PI * r, rel=1e-14) and word in ties
 
 
 def test_tiny_queries_batch():

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .controls import System
-from .errors import DomainError
+from .errors import OutOfRangeError
 from .path import Path
 
 __all__ = [
@@ -26,27 +26,14 @@ __all__ = [
 
 #: Representable range of the closed forms (the kernels hold the same numbers): the
 #: offset ``|goal - start|`` at most ``MAX_RATIO`` turning radii (the kernels square it),
-#: a query that is not the identity at least ``MIN_SCALE`` radii (below, squares
-#: underflow), and a shortest path at most ``MAX_LENGTH_RATIO`` times longer than the
-#: query (a longer one cannot be closed on the query to its relative precision: its end
-#: carries the rounding ``~1e-16 L`` of its own length).
+#: and a query that is not the identity at least ``MIN_SCALE`` radii (below, squares
+#: underflow). A path much longer than its query (a full loop around a goal ``1e-12 ρ``
+#: to the side) is answered: its end carries the rounding ``~1e-16 L`` of its own length,
+#: as any computed path of length ``L`` does.
 MAX_RATIO = 1e150
 MIN_SCALE = 1e-150
-MAX_LENGTH_RATIO = 1e9
 #: and at least this size in length units (smaller lengths are subnormal numbers)
 MIN_SIZE = 1e-290
-
-
-class OutOfRangeError(DomainError):
-    """A closed-form query outside the range double precision resolves.
-
-    Raised by :mod:`ksynth.dubins` and :mod:`ksynth.reeds_shepp` when ``goal - start``
-    overflows or is more than ``1e150`` turning radii, when a query other than the
-    identity is smaller than ``1e-150`` radii, or when its shortest path would be more
-    than ``1e9`` times longer than the query itself (a goal ``1e-12 ρ`` to the side of a
-    Dubins car costs a full loop ``2πρ``, whose end is only known to ``~1e-16 ρ``).
-    The message names the arguments, their values and the limit.
-    """
 
 
 Array = NDArray[np.float64]
@@ -134,17 +121,10 @@ def raise_out_of_range(start: Any, goal: Any, radius: float, where: str = "") ->
             f"|goal - start| = {dp:.3g} is {ratio:.3g} times the radius: beyond the "
             f"representable range |goal - start| / radius <= {MAX_RATIO:g} ({q})"
         )
-    elif scale < MIN_SCALE or scale * r < MIN_SIZE:
-        msg = (
-            f"the query (|goal - start| = {dp:.3g}, heading change {dth:.3g} rad) is "
-            f"{scale:.3g} radii: below the representable range of {MIN_SCALE:g} radii and {MIN_SIZE:g} length units ({q})"
-        )
     else:
         msg = (
             f"the query (|goal - start| = {dp:.3g}, heading change {dth:.3g} rad) is "
-            f"{scale:.3g} radii, and its shortest path is more than {MAX_LENGTH_RATIO:g} "
-            "times longer: double precision cannot close that path on the goal to the "
-            f"query's relative precision ({q})"
+            f"{scale:.3g} radii: below the representable range of {MIN_SCALE:g} radii and {MIN_SIZE:g} length units ({q})"
         )
     raise OutOfRangeError(msg)
 

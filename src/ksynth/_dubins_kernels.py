@@ -75,12 +75,10 @@ REP_RTOL = 1e-13
 FLOOR_RTOL = 1e-10
 EPS_RTOL = 1e-9
 #: Representable range (see :mod:`ksynth._closed_form`): ``|Δp|/ρ <= MAX_RATIO`` (the
-#: kernels square it), a non-zero ``scale >= MIN_SCALE`` (radii; below, squares underflow),
-#: and ``L <= MAX_LENGTH_RATIO * scale`` (a longer path cannot be closed on the query to
-#: its own relative precision). Out of range, every output of the query is NaN.
+#: kernels square it) and a non-zero ``scale >= MIN_SCALE`` (radii; below, squares
+#: underflow). Out of range, every output of the query is NaN.
 MAX_RATIO = 1e150
 MIN_SCALE = 1e-150
-MAX_LENGTH_RATIO = 1e9
 #: a query other than the identity at least this size in length units (smaller ones have
 #: subnormal lengths, without relative precision)
 MIN_SIZE = 1e-290
@@ -304,7 +302,7 @@ def _in_range(ax, nz, scale, best, r):  # pragma: no cover - compiled
     """Whether the query lies in the representable range (constants ``MAX_RATIO`` ...);
     False for NaN."""
     small = nz & ((scale < MIN_SCALE) | (scale * r < MIN_SIZE))
-    return (ax <= MAX_RATIO) & (best <= MAX_LENGTH_RATIO * scale) & (not small)
+    return (ax <= MAX_RATIO) & (not small)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -72,7 +72,6 @@ EPS_RTOL = 1e-9
 #: Representable range, as in :mod:`ksynth._closed_form`; out of it the length is NaN.
 MAX_RATIO = 1e150
 MIN_SCALE = 1e-150
-MAX_LENGTH_RATIO = 1e9
 MIN_SIZE = 1e-290
 NAN = math.nan
 #: A lower bound prunes a word only when it exceeds the best length by
@@ -651,7 +650,7 @@ def _in_range(x, y, p, ax, nz, best, r):
     scale = max(max(math.sqrt(x * x + y * y), ax), abs(p))
     if nz and (scale < MIN_SCALE or scale * r < MIN_SIZE):
         return False
-    return ax <= MAX_RATIO and best <= MAX_LENGTH_RATIO * scale
+    return ax <= MAX_RATIO
 
 
 @njit(cache=True, inline="always")

@@ -10,7 +10,8 @@ Hierarchy::
     ├── ShapeError              an array of the wrong shape, or shapes that do not broadcast
     ├── DomainError             a finite value outside its domain
     │   ├── NonPositiveError    e.g. radius <= 0
-    │   └── NegativeDurationError
+    │   ├── NegativeDurationError
+    │   └── OutOfRangeError     a query beyond what double precision resolves
     ├── ControlError            a single control that is not allowed (zero twist, screw motion)
     ├── ControlSetError         a control set that is not allowed
     │   ├── EmptyControlSetError
@@ -37,6 +38,7 @@ __all__ = [
     "NoMinimizerError",
     "NonFiniteError",
     "NonPositiveError",
+    "OutOfRangeError",
     "ShapeError",
     "UnknownControlError",
     "UnreachableGoalError",
@@ -65,6 +67,16 @@ class NonPositiveError(DomainError):
 
 class NegativeDurationError(DomainError):
     """A segment duration is negative."""
+
+
+class OutOfRangeError(DomainError):
+    """A closed-form query outside the range double precision resolves.
+
+    Raised by :mod:`ksynth.dubins` and :mod:`ksynth.reeds_shepp` when ``goal - start``
+    overflows or is more than ``1e150`` turning radii, or when a query other than the
+    identity is smaller than ``1e-150`` radii or ``1e-290`` length units (squares
+    underflow). The message names the arguments, their values and the limit.
+    """
 
 
 class ControlError(KsynthError):
