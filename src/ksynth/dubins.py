@@ -42,9 +42,11 @@ Ties
 Word ``w`` is tied when its length ``L_w`` satisfies ``L_w <= L* (1 + TIE_RTOL)`` with
 :data:`TIE_RTOL` ``= 1e-10`` (relative, so that the words of a tiny query are not all
 tied). All tied words are reported in ``ShortestPaths.ties``; the representative ``word``
-is the first tied word in :data:`WORDS` order. ``length`` is the minimum over the words
-(the same number :func:`distance` returns); ``segments`` are those of the representative,
-whose sum differs from ``length`` by at most the tie tolerance.
+is the first word in :data:`WORDS` order within ``1e-13`` (relative) of the minimum — the
+shortest tied word up to rounding, so a word that the tie tolerance admits but that is
+longer by rounding of its own formula is never returned. ``length`` is the minimum over
+the words (the same number :func:`distance` returns); ``segments`` are those of the
+representative, whose sum equals ``length`` to ``1e-13`` relative.
 
 Examples
 --------

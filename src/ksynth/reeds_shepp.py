@@ -68,11 +68,13 @@ Ties
 ----
 Word ``w`` is tied when ``L_w <= L* (1 + TIE_RTOL)`` with :data:`TIE_RTOL` ``= 1e-10``
 (relative, so that the words of a tiny query are not all tied). All tied words are
-reported in ``ShortestPaths.ties``; the representative ``word`` is the first tied word in
-:data:`WORDS` order. ``length`` is the minimum over the words (the number :func:`distance`
+reported in ``ShortestPaths.ties``; the representative ``word`` is the first word in
+:data:`WORDS` order within ``1e-13`` (relative) of the minimum — the shortest tied word up
+to rounding (far sideways goals tie words whose formulas round differently, up to
+``1e-10`` apart). ``length`` is the minimum over the words (the number :func:`distance`
 returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those of the
-representative, whose absolute sum differs from ``length`` by at most the tie tolerance,
-and :func:`shortest_path` returns that same word. Genuine ties are common: a straight line
+representative, whose absolute sum equals ``length`` to ``1e-13`` relative, and
+:func:`shortest_path` returns that same word. Genuine ties are common: a straight line
 or a single arc is reached by several CSC words with zero arcs, and C|C|C optima always
 come in pairs (``L+ | R- | L+`` and ``R- | L+ | R-`` both turn counter-clockwise
 throughout, so each has length ``ρ`` times the heading change; a turn in place by π ties
