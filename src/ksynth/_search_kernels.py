@@ -51,7 +51,7 @@ INF = math.inf
 #: Hamiltonian values within this of ``H`` count as tied at a switch (μ is a unit vector;
 #: switch times are exact to rounding, and a looser tolerance mistakes a control that only
 #: touches ``H`` later for one that is tied now).
-TIE_H = 1e-12
+TIE_H = 1e-14
 #: Tie tolerance among the rotations at a singular encounter (a structural tie).
 TIE_SING = 1e-9
 #: First/second derivative thresholds of the tie-break rule.
@@ -168,7 +168,7 @@ def _valid_among(k1, k2, c, tw, cb, rot, a, cand, nc, x, y, cth, sth):  # pragma
 def _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: no cover
     """The control to follow from a pose where several controls may tie (references §2.4).
 
-    Candidates are the controls with ``H_j >= H - TIE_H``. A candidate is valid when no
+    Candidates are the controls with ``H_j >= H - TIE_H (1 + |x| + |y|)``. A candidate is valid when no
     other candidate rises along it (first derivative, then second). The preferred control
     ``pref`` wins when valid; otherwise the valid candidate with the most negative largest
     first derivative; with no valid candidate, the least bad one.
@@ -179,6 +179,8 @@ def _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: n
     nc = 0
     best_h = -INF
     best_j = -1
+    # H_j carries the rounding of k × p: relative to the distance from the start
+    tie = TIE_H * (1.0 + abs(x) + abs(y))
     for j in range(m):
         if skip[j]:
             continue
@@ -186,7 +188,7 @@ def _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: n
         if h > best_h:
             best_h = h
             best_j = j
-        if h >= H - TIE_H:
+        if h >= H - tie:
             cand[nc] = j
             nc += 1
     if nc == 0:
@@ -226,6 +228,7 @@ def _next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma:
     sth = math.sin(th)
     best = INF
     jev = -1
+    tie = TIE_H * (1.0 + abs(x) + abs(y))
     if rot[u]:
         w = tw[u, 2]
         a = abs(w)
@@ -243,8 +246,23 @@ def _next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma:
             alpha = math.acos(z)
             phi0 = math.atan2(s * B, A)
             ang = _mod2pi(phi0 - alpha)
-            if ang < 1e-12:
-                ang += TWO_PI
+            g0 = H - (C + A)
+            if ang < 1e-3 and g0 > 0.0 and s * B > 0.0:
+                # near a tangency phi0 - alpha cancels (acos is sqrt(eps)-accurate near
+                # 1): the smaller root of B' sin φ - A (1 - cos φ) = g0 in tan(φ/2)
+                bp = s * B
+                disc = bp * bp - g0 * (2.0 * A + g0)
+                if disc >= 0.0:
+                    ang = 2.0 * math.atan(g0 / (bp + math.sqrt(disc)))
+            # a crossing at (nearly) zero angle is the one just made (j tied now) unless
+            # j is still strictly below H: then it is a real, tiny first segment
+            if ang < 1e-12 and H - (C + A) <= tie:
+                # tied now: rising along u (a forced start at an arc's end) it takes over
+                # at once; otherwise it is the control just left, next crossing a turn on
+                if w * B > EPS_D:
+                    ang = 0.0
+                else:
+                    ang += TWO_PI
             tau = ang / a
             if tau < best:
                 best = tau
@@ -257,7 +275,7 @@ def _next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma:
             if B <= 1e-15:
                 continue
             gap = H - C
-            if gap <= 1e-13:
+            if gap <= 1e-13 * (1.0 + abs(x) + abs(y)):
                 continue
             tau = gap / B
             if tau < best:
@@ -389,9 +407,12 @@ def _add_candidate(
     """Store a candidate (merging equal neighbours and dropping zero segments).
 
     Every candidate lowers the time bound of the rest of the search, so it is stored only
-    when it reaches the goal: position within ``1e-8`` of the query's size (goal distance
-    plus path length), heading within ``1e-8`` rad. Returns ``(ncand, T)``, ``T = inf`` for
-    a rejected one.
+    when it reaches the goal as :func:`_endpoint_ok` judges the final answer (position
+    within ``1e-11`` of the query's size, goal distance plus path length; heading within
+    ``1e-11`` rad): a looser test lets a near miss (a straight run 1e-8 beside the goal)
+    lower the bound below the true optimum. A near miss within ``1e-3`` is first polished
+    by Newton on its word's Lagrange system (:func:`_polish`). Returns ``(ncand, T)``,
+    ``T = inf`` for a rejected one.
     """
     X = np.empty(n + 1)
     Y = np.empty(n + 1)
@@ -401,8 +422,27 @@ def _add_candidate(
     for q in range(n):
         Tsum += dur[q]
     size = math.hypot(gx, gy) + Tsum
-    if max(abs(X[n] - gx), abs(Y[n] - gy)) > 1e-8 * size or abs(_wrap(TH[n] - gth)) > 1e-8:
-        return ncand, INF
+    perr = max(abs(X[n] - gx), abs(Y[n] - gy))
+    herr = abs(_wrap(TH[n] - gth))
+    if perr > 1e-11 * size + 1e-300 or herr > 1e-11:
+        # a near miss: the multiplier of a root is known only to rounding of the scan (a
+        # double root of the singular quadratic, a far goal that amplifies it); Newton on
+        # the word's Lagrange system decides whether a path of this word reaches the goal
+        if perr > 1e-3 * size or herr > 1e-3 or H <= 0.0:
+            return ncand, INF
+        word = word[:n].copy()
+        dur = dur[:n].copy()
+        mu = np.empty(3)
+        mu[0] = k1 / H
+        mu[1] = k2 / H
+        mu[2] = c / H
+        _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+        if not _endpoint_ok(tw, word, dur, n, gx, gy, gth):
+            return ncand, INF
+        k1 = mu[0]
+        k2 = mu[1]
+        c = mu[2]
+        H = 1.0
     if ncand >= cw.shape[0]:
         # replace the worst candidate when full
         worst = 0
@@ -815,7 +855,7 @@ def _fold(
 def _scan_arc(
     basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth, nmax,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k,
-    SA, SB, SD,
+    SA, SB, SD, sp, nsp,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Scan one arc: sample ψ, bracket sign changes of each visit's residual between
     neighbours with the same word prefix, subdivide where the prefixes differ, bisect the
@@ -839,7 +879,7 @@ def _scan_arc(
         ns = 3
     if ns > POOL // 2:
         ns = POOL // 2
-    Tint = Tub * (1.0 + 1e-6) + 1e-9
+    Tint = 1.5 * Tub + 1e-9
     # the ends of an arc are ties of the start (or goal) control with a neighbour: their
     # extremals belong to the neighbouring arc, so sample just inside
     # extremals belong to the neighbouring arc, so sample just inside; the ends themselves
@@ -873,6 +913,36 @@ def _scan_arc(
         )  # fmt: skip
         counters[0] += 1
     npool = total
+    # geometric samples towards the arc's ends and its singular multipliers: far goals
+    # (long straight runs) and near-degenerate ones (tiny first or last segments) put
+    # their roots within 1e-8 or less of these points, where the uniform step cannot
+    # resolve them; decades of distance bracket the root between two samples
+    nfoc = 2 + nsp
+    for fq in range(nfoc):
+        if fq == 0:
+            f0 = lo0
+        elif fq == 1:
+            f0 = hi0
+        else:
+            f0 = sp[fq - 2]
+        for sgn in (-1.0, 1.0):
+            if (fq == 0 and sgn < 0.0) or (fq == 1 and sgn > 0.0):
+                continue
+            dl = 0.5 * dpsi
+            while dl > 2e-15 * (1.0 + abs(f0)) and npool < POOL // 2 + 256:
+                psi = f0 + sgn * dl
+                dl *= 0.3
+                if psi <= lo0 or psi >= hi0:
+                    continue
+                P_psi[npool] = psi
+                P_f[npool] = False
+                P_nv[npool], P_G[npool], P_hw[npool] = _sample(
+                    psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
+                    False, False, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    P_e[npool], P_t0[npool], P_def[npool], P_h[npool], P_k[npool],
+                )  # fmt: skip
+                counters[0] += 1
+                npool += 1
     scale = 1.0 + abs(gx) + abs(gy)
     # folds: a local minimum of |e| among three samples with one word prefix, where the
     # parabola through them comes near zero, may hide two close roots
@@ -1197,7 +1267,7 @@ def _refine(
     if not ok or h != hsh:
         return ncand, Tub
     scale = 1.0 + abs(gx) + abs(gy)
-    if abs(e) > 1e-7 * scale:
+    if abs(e) > 1e-3 * scale:
         return ncand, Tub  # a jump of the residual, not a root
     q = nseg - 1
     if tg > seg_d[q] + 1e-9 * (1.0 + seg_d[q]):
@@ -1205,7 +1275,9 @@ def _refine(
     if tg > seg_d[q]:
         tg = seg_d[q]
     T = seg_t0[q] + tg
-    if T > Tub * (1.0 + 1e-9) + 1e-12:
+    # the root's multiplier is exact only to rounding; far goals amplify it into an
+    # endpoint error of about |e| (polished away in _add_candidate): compare with slack
+    if T > Tub * (1.0 + 1e-9) + 1e-12 + 4.0 * abs(e):
         return ncand, Tub
     for r in range(nseg):
         word[r] = seg_u[r]
@@ -1363,7 +1435,7 @@ def _free_visits(
             continue
         tg2 = min(max(tg2, 0.0), seg_d[q])
         T = seg_t0[q] + tau + tg2
-        if T > Tub * (1.0 + 1e-9) + 1e-12:
+        if T > Tub * (1.0 + 1e-6) + 1e-12:
             continue
         for r2 in range(q + 1):
             word[r2] = seg_u[r2]
@@ -2013,6 +2085,8 @@ def search(
             arcs_j[na] = j
             na += 1
     counters[4] = na
+    arcs_sp = np.empty((na, 16))
+    arcs_nsp = np.zeros(na, np.int64)
     # singular multipliers: a first pass with the free arc at the first encounter only
     # (cheap; usually finds the optimum and lowers the bound), then the full depth
     pts = np.empty(16)
@@ -2032,6 +2106,11 @@ def search(
                 npt = _singular_points(
                     arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, xg, gth, sigma, pts
                 )
+                if depth == maxev:
+                    for r in range(npt):
+                        if arcs_nsp[q] < arcs_sp.shape[1]:
+                            arcs_sp[q, arcs_nsp[q]] = pts[r]
+                            arcs_nsp[q] += 1
                 for r in range(npt):
                     psi = pts[r]
                     cp = math.cos(psi)
@@ -2067,6 +2146,7 @@ def search(
                 rg[j, 0], rg[j, 1], Tub, dpsi, maxdepth, min(nseg_max, MAXSEG), cw, cd, cn,
                 cmu, cT, cfam, ncand,
                 counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k, SA, SB, SD,
+                arcs_sp[q], arcs_nsp[q],
             )  # fmt: skip
     return ncand, Tub
 
