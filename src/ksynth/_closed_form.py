@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
 from .controls import System
-from .errors import OutOfRangeError
+from .errors import DomainError, OutOfRangeError, ShapeError
+from .geometry import se2
 from .path import Path
 
 __all__ = [
@@ -215,3 +216,72 @@ class ShortestPaths:
             segs.append((name, abs(float(s))))  # unit speed: duration = length
         meta = {"method": "analytic", "word": self.word_names[int(self.word[i])]}
         return Path(system, self.start[i], segs, meta=meta)
+
+    def pose_at(self, s: ArrayLike) -> Array:
+        """Poses at arc lengths ``s`` along each optimal path (exact flow, not a polyline).
+
+        Parameters
+        ----------
+        s : array_like, shape broadcastable with ``(...)``
+            Arc length (= time at unit speed) from the start, clipped to ``[0, length]``.
+
+        Returns
+        -------
+        ndarray, shape (broadcast of ``(...)`` and ``s.shape``) + (3,)
+            ``s = 0`` gives the start, ``s = length`` the end of the path (the goal to
+            rounding). Each pose is the exact flow of the constant body twists of the
+            segments covered so far (:func:`ksynth.se2.flow`).
+        """
+        sv = _validate.finite(s, "s")
+        try:
+            shape = np.broadcast_shapes(self.shape, sv.shape)
+        except ValueError:
+            raise ShapeError(
+                f"s of shape {sv.shape} does not broadcast with the queries' shape {self.shape}"
+            ) from None
+        curv = self._curvatures()[self.word.astype(np.intp)]  # (..., K): +1 L, 0 S, -1 R
+        seg = np.broadcast_to(self.segments, (*shape, curv.shape[-1]))
+        curv = np.broadcast_to(curv, seg.shape)
+        rho = np.broadcast_to(self.radius, shape)
+        q = np.array(np.broadcast_to(self.start, (*shape, 3)))
+        left = np.clip(np.broadcast_to(sv, shape), 0.0, np.broadcast_to(self.length, shape))
+        twist = np.zeros((*shape, 3))
+        twist[..., 0] = 1.0
+        for k in range(seg.shape[-1]):
+            step = np.minimum(left, np.abs(seg[..., k]))
+            twist[..., 2] = curv[..., k] / rho
+            q = se2._flow(q, twist, np.copysign(step, seg[..., k]))
+            left = left - step
+        return q
+
+    def interpolate(self, t: ArrayLike) -> Array:
+        """Poses at fractions ``t`` in ``[0, 1]`` of each optimal path's length.
+
+        As :meth:`pose_at` with ``s = t * length``; ``t = 0`` is the start and ``t = 1``
+        the goal (to rounding).
+
+        Raises
+        ------
+        NonFiniteError, DomainError
+            If ``t`` is not finite or lies outside ``[0, 1]``.
+        """
+        tv = _validate.finite(t, "t")
+        bad = (tv < 0) | (tv > 1)
+        if bad.any():
+            raise DomainError(f"t must lie in [0, 1], got {float(tv[bad].flat[0])!r}")
+        try:
+            length = np.broadcast_to(self.length, np.broadcast_shapes(self.shape, tv.shape))
+        except ValueError:
+            raise ShapeError(
+                f"t of shape {tv.shape} does not broadcast with the queries' shape {self.shape}"
+            ) from None
+        # t = 1 lands exactly on the total length (no rounding short of the last segment)
+        return self.pose_at(np.where(tv == 1.0, length, tv * length))
+
+    def _curvatures(self) -> NDArray[np.float64]:
+        """Per word, the signed curvature of each slot in units of 1/ρ, shape (n_words, K)."""
+        k = self.segments.shape[-1]
+        table = {"L": 1.0, "R": -1.0, "S": 0.0}
+        return np.array(
+            [[table[c] for c in w] + [0.0] * (k - len(w)) for w in self._letters], dtype=float
+        )

@@ -570,6 +570,39 @@ class PathBatch:
             q = _flow(self._system.dim, q, twists[self._controls[..., j]], self._durations[..., j])
         return q
 
+    def pose_at(self, s: ArrayLike) -> Array:
+        """Poses at times ``s`` along every path (exact flow), clipped to ``[0, length]``.
+
+        Parameters
+        ----------
+        s : array_like, shape broadcastable with ``(...)``
+            Time (= arc length at unit speed) from each path's start.
+
+        Returns
+        -------
+        ndarray, shape (broadcast of ``(...)`` and ``s.shape``) + pose shape
+            ``s = 0`` gives the start, ``s >= length`` the end (:meth:`end`).
+        """
+        sv = _validate.finite(s, "s")
+        try:
+            shape = np.broadcast_shapes(self.shape, sv.shape)
+        except ValueError:
+            raise ShapeError(
+                f"s of shape {sv.shape} does not broadcast with the batch's shape {self.shape}"
+            ) from None
+        tail = self._start.shape[len(self.shape) :]
+        k = self._controls.shape[-1]
+        twists = np.vstack([self._system.twists, np.zeros((1, self._system.twists.shape[1]))])
+        idx = np.broadcast_to(self._controls, (*shape, k))
+        dur = np.broadcast_to(self._durations, (*shape, k))
+        q = np.array(np.broadcast_to(self._start, (*shape, *tail)), dtype=np.float64)
+        left = np.clip(np.broadcast_to(sv, shape), 0.0, None)
+        for j in range(k):
+            step = np.minimum(left, dur[..., j])
+            q = _flow(self._system.dim, q, twists[idx[..., j]], step)
+            left = left - step
+        return q
+
     def path(self, i: int | tuple[int, ...]) -> Path:
         """The ``i``-th path as a :class:`Path` (unused slots dropped)."""
         idx = self._controls[i]
