@@ -774,6 +774,12 @@ def _pick(
 ) -> Path | None:  # fmt: skip
     """Polish, check and certify candidates in order of length; the first that passes."""
     gx, gy, gth = g[0] / nm.lscale, g[1] / nm.lscale, float(g[2])
+    # the Lagrange rows of a segment far from the start carry ω (k × p) with |p| large:
+    # their rounding, amplified by the least-squares fit of the multiplier, grows with
+    # the query's extent (1e-8 at 1e6 units), so the tolerances scale beyond 1e4 units
+    reach = math.hypot(gx, gy) + float(np.min(cT[:ncand]))
+    grow = max(1.0, 1e-4 * reach)
+    tol = tol * grow
     ok = np.zeros(ncand, np.bool_)
     res = np.full(ncand, np.inf)
     marg = np.full(ncand, np.inf)
@@ -790,7 +796,7 @@ def _pick(
                 continue
             done[q] = True
             tried_any = True
-            if not ok[q] or marg[q] > 1e-7:
+            if not ok[q] or marg[q] > 1e-7 * grow:
                 continue
             n = int(cn[q])
             word = [int(u) for u in cw[q, :n]]
@@ -805,6 +811,7 @@ def _pick(
             if not cert.ok:
                 continue
             path._meta["certificate"] = _cert_summary(cert)
+            path._meta["certify_tol"] = tol
             return path
         if not tried_any:
             # widen: polish the next band of candidates
