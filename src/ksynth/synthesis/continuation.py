@@ -571,6 +571,17 @@ class ContinuationOracle:
 
         return same_paths(self.slots, wa, sa, wb, sb)
 
+    def slot_count(self, word: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Segments of each word ``word (n,)``."""
+        return np.array([len(self.table[int(w)]) for w in word], dtype=np.intp)
+
+    def segment_root(
+        self, word: NDArray[np.intp], segments: Array, length: Array, slot: NDArray[np.intp]
+    ) -> Array:
+        """The duration of slot ``slot`` where the word is solved there, else -1."""
+        s = segments[np.arange(len(word)), slot]
+        return np.where(np.isfinite(length), s, -1.0)
+
     def path(self, start: Array, word: int, segments: Array) -> Path:
         w = self.table[word]
         return Path(

@@ -634,6 +634,9 @@ def _find_curves(
     )
     labels = _curves.boundary_labels(tie.astype(np.intp), codes)
     cr = _curves.locate(oracle.lengths_segments, theta, x, y, labels, class_masks, oracle.same_path)
+    cr = _curves.refine_degenerate(
+        cr, oracle.lengths_segments, theta, oracle.segment_root, oracle.slot_count
+    )
     unresolved = int((cr.kind < 0).sum())
     out: list[_curves.SwitchingCurve] = []
     words = np.array(oracle.words)

@@ -62,6 +62,10 @@ class Oracle(Protocol):
         self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
     ) -> NDArray[np.bool_]: ...
     def path(self, start: Array, word: int, segments: Array) -> Path: ...
+    def slot_count(self, word: NDArray[np.intp]) -> NDArray[np.intp]: ...
+    def segment_root(
+        self, word: NDArray[np.intp], segments: Array, length: Array, slot: NDArray[np.intp]
+    ) -> Array: ...
 
 
 def same_paths(
@@ -219,6 +223,25 @@ class ClosedForm:
 
     def path(self, start: Array, word: int, segments: Array) -> Path:
         return Path(self.system, start, self.controls(word, segments))
+
+    def slot_count(self, word: NDArray[np.intp]) -> NDArray[np.intp]:
+        """Letters of each word ``word (n,)``: the segment slots it uses."""
+        counts = np.array([len(letters) for letters in self.letters], dtype=np.intp)
+        return counts[np.asarray(word, dtype=np.intp)]
+
+    def segment_root(
+        self, word: NDArray[np.intp], segments: Array, length: Array, slot: NDArray[np.intp]
+    ) -> Array:
+        """Root function of slot ``slot (n,)`` of words ``word (n,)`` (segments ``(n, K)``,
+        lengths ``(n,)``): the segment's duration where the word exists and a turn has not
+        wrapped past half a revolution (a Dubins turn shrinking through 0 reappears near a
+        full turn), else -1. It crosses zero linearly where the segment vanishes."""
+        rows = np.arange(len(word))
+        s = np.abs(segments[rows, slot])
+        letter = np.array([self.letters[int(w)][int(k)] for w, k in zip(word, slot, strict=True)])
+        half = np.pi * self.radius / self.speed
+        wrapped = (letter != "S") & (s > half)
+        return np.where(np.isfinite(length) & ~wrapped, s, -1.0)
 
     def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]:
         """Control indices and durations ``(..., K)`` of words ``word (...)`` with ``segments (..., K)``.
