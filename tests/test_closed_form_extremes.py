@@ -182,11 +182,6 @@ def test_ompl_at_scales_and_scaling_invariance(mod):
             assert abs(d - ref) <= 1e-9 * max(ref, r * lam)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="open: pmp.certify's tolerances are absolute (tol on H, rank 1e-7, search radius), "
-    "so scaled optima (1e-9 ρ) fail the Lagrange fit; see the reliability issue, item 3",
-)
 def test_certificates_of_extreme_scale_optima():
     # the reported RS optimum of a 1e-14 sideways goal, and scaled optima, certify
     rng = np.random.default_rng(32)

@@ -126,12 +126,19 @@ __all__ = [
 Array = NDArray[np.float64]
 
 _TWO_PI = 2.0 * math.pi
-# Singular values below this fraction of the largest one count as zero (free directions
-# of the Lagrange family). Solving along a direction with relative singular value s moves
-# μ by ~eps/s under rounding, so directions with s < 1e-7 are not determined to tol = 1e-9;
-# the family search keeps the residual in its objective, so a nearly dependent row is
-# still enforced to within the reported residual.
+# Rank decisions are made on the nondimensional rows (see :func:`_scaled`). Singular
+# values below ``_RANK_RTOL`` of the largest count as free directions of the Lagrange
+# family: solving along a direction with relative singular value s moves μ by ~eps/s
+# under rounding, so such directions are not determined to tol = 1e-9, and the family
+# search (whose objective keeps the residual) decides them. Singular values above
+# ``_RANK_NUM`` of the largest are above the rounding of the rows: the least-squares
+# solution along them is still meaningful, and it is the second starting point of the
+# search when the first fails (a weakly determined but large multiplier: a path much
+# shorter than the turning radius, references §4.6).
 _RANK_RTOL = 1e-7
+_RANK_NUM = 1e-12
+# radius of the family search ball, relative to max(1, |μ0|) in nondimensional units
+_SEARCH_RADIUS = 100.0
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -726,6 +733,69 @@ def _model_3d_ref(path: Path, U: System, min_dur: float) -> _Model:
     )  # fmt: skip
 
 
+def _speeds(U: System) -> tuple[float, float]:
+    """``(max |v|, max |ω|)`` over the body twists of ``U``."""
+    nl = 2 if U.dim == 2 else 3
+    tw = U.twists
+    v = float(np.sqrt((tw[:, :nl] ** 2).sum(axis=1)).max(initial=0.0))
+    w = float(np.sqrt((tw[:, nl:] ** 2).sum(axis=1)).max(initial=0.0))
+    return v, w
+
+
+def _length_scale(U: System, path: Path) -> float:
+    """The length unit of :func:`certify`: ``max |v| / max |ω|`` over the controls.
+
+    Over the controls of ``U`` and of the path's system. For a car it is the turning
+    radius ρ (Dubins, Reeds–Shepp, the airplane); for a differential drive the ratio of
+    its speed to its spin rate. Scaling positions and radii by ``s`` scales it by ``s``,
+    which makes the nondimensional problem of :func:`_scaled` the same at every scale.
+    1 when the controls have no rotation or no translation (then the controls define no
+    length).
+    """
+    v, w = _speeds(U)
+    if path.system != U:
+        v2, w2 = _speeds(path.system)
+        v, w = max(v, v2), max(w, w2)
+    if v > 0.0 and w > 0.0:
+        ell = v / w
+        if math.isfinite(ell) and ell > 0.0:
+            return ell
+    return 1.0
+
+
+def _twist_len(dim: int) -> int:
+    """Length of a body twist: 3 in 2-D, 6 in 3-D."""
+    return 3 if dim == 2 else 6
+
+
+def _col_scale(dim: int, ell: float) -> Array:
+    """``cs`` with ``μ = cs μ'``: the angular columns of the rows scale by the length ``ell``."""
+    cs = np.ones(_twist_len(dim))
+    cs[2 if dim == 2 else 3 :] = ell
+    return cs
+
+
+def _scaled(model: _Model, ell: float) -> _Model:
+    """The model in units of the length ``ell``: lengths ``/ ell``, times ``/ ell``.
+
+    Angular rates become ``ω ell``, so a spatial twist ``(lin, ω)`` becomes
+    ``(lin, ω ell)`` (``lin = R v + ω J(p)`` is unchanged: ``ω J(p) = ω ell J(p / ell)``),
+    the multiplier ``(k, c)`` becomes ``(k, c / ell)`` and every Hamiltonian is the same
+    number. Along a translation the time ``τ`` becomes ``τ / ell``, so its slope ``e``
+    is multiplied by ``ell``; rotation angles do not change. ``rate`` becomes span per
+    *original* time, so ``t0 + arg / rate`` is still the original path time.
+    """
+    if ell == 1.0:
+        return model
+    cs = _col_scale(model.dim, ell)
+    tr = np.where(model.rot, 1.0, ell)
+    return _Model(
+        model.dim, model.rows * cs, model.a * cs, model.b * cs,
+        model.e * cs * tr[:, None, None], model.rot, model.span / tr, model.rate / tr,
+        model.t0, model.seg, model.own, model.shift, model.U, model.path, model.goal,
+    )  # fmt: skip
+
+
 def _extreme(
     C: Array, A: Array, B: Array, rot: NDArray[np.bool_], span: Array
 ) -> tuple[Array, Array]:
@@ -1110,19 +1180,65 @@ def certify(
     if tol_a.shape != () or not tol_a > 0:
         raise NonPositiveError(f"tol must be a scalar > 0, got {tol!r}")
     tol = float(tol_a)
-    min_dur = (
-        tol if min_duration is None else float(_validate.durations(min_duration, "min_duration"))
-    )
     U = path.system if controls is None else _check_system(controls, "controls")
     if U.dim != path.dim:
         raise DimensionMismatchError(
             f"controls are {U.dim}-D but the path is {path.dim}-D (system {path.system.name!r})"
         )
+    ell = _length_scale(U, path)
+    min_dur = (
+        tol * ell
+        if min_duration is None
+        else float(_validate.durations(min_duration, "min_duration"))
+    )
     model = _model_2d(path, U, min_dur) if path.dim == 2 else _model_3d(path, U, min_dur)
-    return _certify_model(model, tol)
+    return _certify_model(model, tol, ell)
 
 
-def _certify_model(model: _Model, tol: float) -> Certificate:
+def _rounding(model: _Model) -> tuple[float, float]:
+    """Rounding floor of the Hamiltonians: ``(f_k, f_c)`` per unit of ``|k|_1``, ``|c|_1``.
+
+    The coefficients of the rows and of the switching functions are computed from poses
+    and twists whose entries have absolute rounding ``~eps`` times their size: ``~eps (1 +
+    |lin|)`` for the linear parts (``|lin|`` grows with the path's extent in units of the
+    length scale) and ``~eps |ω|`` for the angular parts, and they accumulate over the
+    segments. A Hamiltonian ``k·lin + c·ω`` is therefore known only to
+    ``f_k |k|_1 + f_c |c|_1`` with ``f = (n + 1) eps × size``. It is ~1e-14 for a path
+    of the size of its turning radius with ``|μ| ~ 1``; it matters only for a multiplier
+    that is huge in nondimensional units (a path much shorter than its radius: its
+    ``|k|`` grows like radius / length) or for a path very far from its start.
+    """
+    nl = 2 if model.dim == 2 else 3
+    if not model.rows.shape[0]:
+        return 0.0, 0.0
+    tr = np.where(model.rot, 1.0, model.span)[:, None, None]
+    lin = np.abs(model.a[..., :nl]) + np.abs(model.b[..., :nl]) + np.abs(model.e[..., :nl]) * tr
+    ang = np.abs(model.a[..., nl:]) + np.abs(model.b[..., nl:]) + np.abs(model.e[..., nl:])
+    f = (model.rows.shape[0] + 1) * np.finfo(np.float64).eps
+    return f * max(1.0, float(lin.max())), f * float(ang.max())
+
+
+def _normal_member(
+    model: _Model, mu0: Array, N: Array, target: float, tol: float
+) -> tuple[Array, float]:
+    """The member of ``mu0 + span(N)`` minimising ``max(margin, |residual|)`` (normal)."""
+    if not N.shape[0]:
+        return mu0, _objective(model, mu0, 1.0)[0]
+    radius = _SEARCH_RADIUS * max(1.0, float(np.linalg.norm(mu0)))
+
+    def fun_n(z: Array) -> tuple[float, Array]:
+        v, g = _objective(model, mu0 + z @ N, 1.0)
+        return v, N @ g
+
+    z, v = _minimize(fun_n, N.shape[0], radius, target, give_up=tol)
+    return mu0 + z @ N, v
+
+
+def _certify_model(model_w: _Model, tol: float, ell: float = 1.0) -> Certificate:
+    # every number below is nondimensional (lengths in units of ell, _scaled); the
+    # multiplier is mapped back with mu = cs * mu' at the end
+    model = _scaled(model_w, ell)
+    cs = _col_scale(model.dim, ell)
     dim = model.dim
     D = 3 if dim == 2 else 6
     n, m = model.rows.shape[0], len(model.U)
@@ -1140,28 +1256,41 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
     A = model.rows
     Uf, s, Vt = np.linalg.svd(A, full_matrices=True)
     rank = int(np.sum(s > _RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
+    rank_num = int(np.sum(s > _RANK_NUM * s[0])) if s.size and s[0] > 0 else 0
     N = Vt[rank:]
     d = N.shape[0]
     target = min(1e-3 * tol, 1e-13)
 
     # --- normal: A μ = 1 --------------------------------------------------------------
     ones = np.ones(n)
-    # truncated pseudo-inverse: μ0 = V_r diag(1/s_r) U_rᵀ 1
-    mu0 = Vt[:rank].T @ ((Uf[:, :rank].T @ ones) / s[:rank]) if rank else np.zeros(D)
-    normal_mu = mu0
-    if d:
-        radius = 100.0 * max(1.0, float(np.linalg.norm(mu0)))
+    proj = Uf[:, :rank_num].T @ ones
 
-        def fun_n(z: Array) -> tuple[float, Array]:
-            v, g = _objective(model, mu0 + z @ N, 1.0)
-            return v, N @ g
+    def pinv(r: int) -> Array:
+        # truncated pseudo-inverse: μ0 = V_r diag(1/s_r) U_rᵀ 1
+        return Vt[:r].T @ (proj[:r] / s[:r]) if r else np.zeros(D)
 
-        z, _ = _minimize(fun_n, d, radius, target, give_up=tol)
-        normal_mu = mu0 + z @ N
+    mu0 = pinv(rank)
+    # rounding floor of the Hamiltonians (see _rounding): tol is met on top of it
+    f_lin, f_ang = _rounding(model)
+
+    def tol_at(mu: Array) -> float:
+        return tol + f_lin * float(np.abs(mu[:dim]).sum()) + f_ang * float(np.abs(mu[dim:]).sum())
+
+    normal_mu, n_obj = _normal_member(model, mu0, N, target, tol_at(mu0))
+    fam_basis = N
+    if n_obj > tol_at(normal_mu) and rank_num > rank:
+        # weakly determined directions (rounding < s < _RANK_RTOL): start again from the
+        # least-squares solution that keeps them (its norm sets the search radius), and
+        # keep whichever member is better
+        mu1 = pinv(rank_num)
+        mu1_b, obj1 = _normal_member(model, mu1, N, target, tol_at(mu1))
+        if obj1 < n_obj:
+            mu0, normal_mu, n_obj, fam_basis = mu1, mu1_b, obj1, Vt[rank_num:]
     n_val, n_arg, n_lo = _hext(model, normal_mu)
     n_res = A @ normal_mu - 1.0
     n_margin = float(n_val.max()) - 1.0
-    n_pass = float(np.abs(n_res).max()) <= tol and n_margin <= tol
+    n_tol = tol_at(normal_mu)
+    n_pass = float(np.abs(n_res).max()) <= n_tol and n_margin <= n_tol
 
     chosen_mu, H, res, val, arg, lo = normal_mu, 1.0, n_res, n_val, n_arg, n_lo
     abnormal_note = ""
@@ -1198,7 +1327,8 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
         a_val, a_arg, a_lo = _hext(model, a_mu)
         a_res = A @ a_mu
         a_margin = float(a_val.max())
-        if float(np.abs(a_res).max()) <= tol and a_margin <= tol:
+        a_tol = tol_at(a_mu)
+        if float(np.abs(a_res).max()) <= a_tol and a_margin <= a_tol:
             chosen_mu, H, res, val, arg, lo = a_mu, 0.0, a_res, a_val, a_arg, a_lo
         else:
             abnormal_note = (
@@ -1213,18 +1343,19 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
     margin_at = (model.seg[mi], model.U.controls[mj].name, m_time)
 
     # --- singular arcs, foreign controls -------------------------------------------------
-    tied = (val - H <= tol) & (H - lo <= tol)
+    tol_e = tol_at(chosen_mu)  # tol on top of the rounding floor of this multiplier
+    tied = (val - H <= tol_e) & (H - lo <= tol_e)
     kvec = chosen_mu[:dim]
     arcs: list[SingularArc] = []
     foreign: list[str] = []
-    Utw = model.U.twists
+    Utw = model.U.twists * cs  # nondimensional twists (ω ell), as the rows
     for i in range(n):
         oi = int(model.own[i])
         ctrl = path.controls[model.seg[i]]
         idx = [j for j in range(m) if tied[i, j] and j != oi]
         if oi < 0:
             pts = Utw[idx] if idx else np.zeros((0, Utw.shape[1]))
-            if not idx or not _convex_combination(np.asarray(ctrl.twist), pts):
+            if not idx or not _convex_combination(np.asarray(ctrl.twist) * cs, pts):
                 foreign.append(
                     f"segment {model.seg[i]} uses control {ctrl.name!r}, which is not in the "
                     f"control set {model.U.name!r} and is not an average of controls tied "
@@ -1251,16 +1382,17 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
         )
     chattering = any(a.chattering for a in arcs)
 
-    # --- world frame, family -------------------------------------------------------------
-    mu_w = _to_world(chosen_mu, model.shift, dim)
+    # --- world frame, original units, family ----------------------------------------------
+    mu_w = _to_world(cs * chosen_mu, model.shift, dim)
     if normal:
-        fam_mu0 = _to_world(mu0, model.shift, dim)
-        basis_l = N
+        fam_mu0 = _to_world(cs * mu0, model.shift, dim)
+        basis_l = fam_basis
     else:
         fam_mu0 = np.zeros(D)
         basis_l = N
+    d = basis_l.shape[0]
     if basis_l.shape[0]:
-        B = np.array([_to_world(b, model.shift, dim) for b in basis_l])
+        B = np.array([_to_world(cs * b, model.shift, dim) for b in basis_l])
         qm, _ = np.linalg.qr(B.T)
         basis_w = qm.T.copy()
     else:
@@ -1274,9 +1406,14 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
     kind_word = "normal (H = 1)" if normal else "abnormal (H = 0, |μ| = 1)"
     uniq = "a unique multiplier" if d == 0 else f"a {d}-dimensional family of multipliers"
     seg_i = model.seg[ri]
+    floor_note = (
+        f" + rounding floor {_fmt(tol_e - tol)} of the multiplier's size"
+        if tol_e - tol > 1e-3 * tol
+        else ""
+    )
     if foreign:
         ok, reason = False, foreign[0]
-    elif worst_res > tol:
+    elif worst_res > tol_e:
         ok = False
         shape = f"the {n} segment rows (rank {rank} of {D})"
         reason = (
@@ -1284,7 +1421,7 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
             f"fit of {shape} leaves a residual of {_fmt(float(res[ri]))} on segment {seg_i} "
             f"({path.controls[seg_i].name}){abnormal_note}"
         )
-    elif margin > tol:
+    elif margin > tol_e:
         ok = False
         seg_m, name_m, t_m = margin_at
         within = t_m - float(model.t0[mi])
@@ -1315,7 +1452,7 @@ def _certify_model(model: _Model, tol: float) -> Certificate:
         reason = (
             f"{kind_word} extremal with {uniq}: Lagrange residual {_fmt(worst_res)} on "
             f"{n} segment{'s' if n != 1 else ''}, maximum condition holds (margin "
-            f"{_fmt(margin)} <= tol {_fmt(tol)}){sing}"
+            f"{_fmt(margin)} <= tol {_fmt(tol)}{floor_note}){sing}"
         )
     return Certificate(
         k=mu_w[:dim].copy(),
