@@ -23,6 +23,7 @@ __all__ = [
     "prepare",
     "raise_out_of_range",
     "scalar_query",
+    "trusted_path",
 ]
 
 #: Representable range of the closed forms (the kernels hold the same numbers): the
@@ -86,24 +87,46 @@ def _headings_reduced(q: Array) -> Array:
 def scalar_query(
     start: Any, goal: Any, radius: Any
 ) -> tuple[float, float, float, float, float, float, float] | None:
-    """The seven floats of a single query, or None when the slow path must decide."""
-    if isinstance(radius, np.ndarray) and radius.ndim != 0:
-        return None
-    for a in (start, goal):
-        if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
-            return None
+    """The seven floats of a single query, or None when the slow path must decide.
+
+    The latency of one query from Python is mostly this check, so it is written for
+    speed: one unpacking, seven ``float`` calls, and one finiteness test of the sum (a
+    NaN or an infinity, or an overflowing sum, makes ``s - s`` differ from 0; the slow
+    path then names the argument or handles the magnitudes).
+    """
+    seq = (tuple, list)
+    if type(start) not in seq or type(goal) not in seq:  # arrays, strings, other objects
+        for a in (start, goal):  # "abc" unpacks into three characters; (3, 1) arrays too
+            if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
+                return None
     try:
         x0, y0, t0 = start
         x1, y1, t1 = goal
         q = (float(x0), float(y0), float(t0), float(x1), float(y1), float(t1), float(radius))
-    except (TypeError, ValueError):
+    except (TypeError, ValueError):  # not three numbers each, or an array radius
         return None
-    if not all(map(math.isfinite, q)) or not q[6] > 0:
+    total = q[0] + q[1] + q[2] + q[3] + q[4] + q[5] + q[6]
+    if total - total != 0.0 or not q[6] > 0.0:
         return None
     if abs(q[2]) > _MAX_ANGLE or abs(q[5]) > _MAX_ANGLE:
         t0, t1 = (math.fmod(t, _TWO_PI) if abs(t) > _MAX_ANGLE else t for t in (q[2], q[5]))
         q = (q[0], q[1], t0, q[3], q[4], t1, q[6])
     return q
+
+
+def trusted_path(
+    system: System,
+    by_name: dict[str, Any],
+    start: tuple[float, ...],
+    names: list[str],
+    durations: list[float],
+    word: str,
+) -> Path:
+    """A :class:`Path` from a kernel's trusted output (see :meth:`Path._trusted`):
+    controls looked up in ``by_name`` (the system's controls by name, cached by the caller)."""
+    return Path._trusted(
+        system, start, [by_name[n] for n in names], durations, {"method": "analytic", "word": word}
+    )
 
 
 def raise_out_of_range(start: Any, goal: Any, radius: float, where: str = "") -> None:

@@ -443,6 +443,16 @@ def batch_kernel(
 
 
 @njit(cache=True, error_model="numpy")
+def distance_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
+    """One query's length (NaN out of the representable range): the ``length`` of
+    :func:`shortest_scalar`, without the tuple (the scalar ``distance`` is latency-bound)."""
+    x, y, th, e, ax, nz = _local(x0, y0, t0, x1, y1, t1, r)
+    _, ln, scale = _words(x, y, th, e, ax)
+    best = _min6(ln)
+    return best * r if _in_range(ax, nz, scale, best, r) else NAN
+
+
+@njit(cache=True, error_model="numpy")
 def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
     """One query: ``(word, t, p, q, length, tie_bits)``, lengths in length units (NaN
     out of the representable range).

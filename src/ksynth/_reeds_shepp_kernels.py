@@ -772,6 +772,17 @@ def all_kernel(start, goal, radius, lengths, segments):
 
 
 @njit(cache=True)
+def distance_scalar(sx, sy, st, gx, gy, gt, r):
+    """One query's length (NaN out of the representable range): the ``length`` of
+    :func:`shortest_scalar` without the tuple (the scalar ``distance`` is latency-bound)."""
+    lens = np.empty(NWORDS)
+    segs = np.empty((NWORDS, NSEG))
+    x, y, p, e, ax, nz = _normalise(sx, sy, st, gx, gy, gt, r)
+    best = _solve(x, y, p, e, ax, lens, segs, True)
+    return r * best if _in_range(x, y, p, ax, nz, best, r) else NAN
+
+
+@njit(cache=True)
 def shortest_scalar(sx, sy, st, gx, gy, gt, r):
     """One query: ``(word, length, s0, s1, s2, s3, s4)`` (segments in length units; NaN
     out of the representable range)."""

@@ -77,8 +77,9 @@ from ._closed_form import (
     prepare,
     raise_out_of_range,
     scalar_query,
+    trusted_path,
 )
-from .controls import System
+from .controls import Control, System
 from .errors import ShapeError
 from .path import Path
 
@@ -123,9 +124,10 @@ def _k() -> ModuleType:
 
 
 @lru_cache(maxsize=64)
-def _system(radius: float) -> System:
-    """``systems.dubins(radius)``, cached (a :class:`System` is immutable)."""
-    return systems.dubins(radius)
+def _system(radius: float) -> tuple[System, dict[str, Control]]:
+    """``systems.dubins(radius)`` and its controls by name, cached (a System is immutable)."""
+    system = systems.dubins(radius)
+    return system, {c.name: c for c in system.controls}
 
 
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
@@ -173,7 +175,7 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """
     q = scalar_query(start, goal, radius)
     if q is not None:
-        d = _k().shortest_scalar(*q)[4]
+        d = (_kernels or _k()).distance_scalar(*q)
         if d != d:
             raise_out_of_range(q[:3], q[3:6], q[6])
         return float(d)
@@ -305,22 +307,8 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
         length=length.reshape(lead),
         ties=ties.reshape((*lead, 6)),
         _letters=WORDS,
-        _system=_system,
+        _system=lambda r: _system(r)[0],
         _gear=False,
-    )
-
-
-def _fast_path(
-    system: System, start: Array, names: list[str], durs: list[float], word: str
-) -> Path:
-    """A :class:`Path` from trusted parts (known controls, durations >= 0, start (3,)).
-
-    Equivalent to ``Path(system, start, list(zip(names, durs)), meta=...)`` but skips the
-    per-segment validation, which dominates the latency of :func:`shortest_path`.
-    """
-    by_name = {c.name: c for c in system.controls}
-    return Path._trusted(
-        system, start, [by_name[n] for n in names], durs, {"method": "analytic", "word": word}
     )
 
 
@@ -407,7 +395,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
                 f"the leading shape is {lead} (use shortest() for batches)"
             )
         q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
-    w, t, p, s, d, _ = _k().shortest_scalar(*q)
+    w, t, p, s, d, _ = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     word = WORDS[w]
@@ -417,4 +405,4 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         if d != 0.0:
             names.append(letter)
             durs.append(d)
-    return _fast_path(_system(q[6]), np.array(q[:3]), names, durs, word)
+    return trusted_path(*_system(q[6]), q[:3], names, durs, word)

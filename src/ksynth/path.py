@@ -138,7 +138,12 @@ class Path:
     UnknownControlError, NegativeDurationError, NonFiniteError, ShapeError, DimensionMismatchError
     """
 
-    __slots__ = ("_certs", "_controls", "_durations", "_meta", "_start", "_system")
+    # _start/_durations are built on first use from _raw (start, durations) for paths made by
+    # the solvers (``_trusted``): two read-only arrays cost more than a closed-form query.
+    __slots__ = ("_certs", "_controls", "_durations", "_meta", "_raw", "_start", "_system")
+    _start: Array
+    _durations: Array
+    _raw: tuple[ArrayLike, Sequence[float]] | None
 
     def __init__(
         self,
@@ -174,13 +179,14 @@ class Path:
         self._controls = tuple(controls)
         self._durations = np.array(durs, dtype=np.float64)
         self._durations.flags.writeable = False
+        self._raw = None
         self._meta = dict(meta or {})
 
     @classmethod
     def _trusted(
         cls,
         system: System,
-        start: Array,
+        start: ArrayLike,
         controls: Sequence[Control],
         durations: Sequence[float],
         meta: Mapping[str, Any] | None = None,
@@ -192,16 +198,21 @@ class Path:
         dominate the latency of a single closed-form query.
         """
         p = cls.__new__(cls)
+        p._system = system
+        p._raw = (start, durations)
+        p._controls = tuple(controls)
+        p._meta = dict(meta) if meta else {}
+        return p
+
+    def _arrays(self) -> None:
+        """Build the read-only ``_start`` and ``_durations`` of a ``_trusted`` path."""
+        assert self._raw is not None
+        start, durations = self._raw
         st = np.array(start, dtype=np.float64)
         st.flags.writeable = False
         d = np.array(durations, dtype=np.float64)
         d.flags.writeable = False
-        p._system = system
-        p._start = st
-        p._controls = tuple(controls)
-        p._durations = d
-        p._meta = dict(meta or {})
-        return p
+        self._start, self._durations, self._raw = st, d, None
 
     @classmethod
     def from_word(
@@ -222,6 +233,8 @@ class Path:
     @property
     def start(self) -> Array:
         """The start pose, shape (3,) or (4, 4) (read-only)."""
+        if self._raw is not None:
+            self._arrays()
         return self._start
 
     @property
@@ -236,11 +249,13 @@ class Path:
     @property
     def durations(self) -> Array:
         """Segment durations, shape (n,) (read-only)."""
+        if self._raw is not None:
+            self._arrays()
         return self._durations
 
     @property
     def segments(self) -> tuple[tuple[Control, float], ...]:
-        return tuple(zip(self._controls, self._durations.tolist(), strict=True))
+        return tuple(zip(self._controls, self.durations.tolist(), strict=True))
 
     @property
     def meta(self) -> dict[str, Any]:
@@ -255,7 +270,7 @@ class Path:
     @property
     def length(self) -> float:
         """Total duration (= length travelled at unit speed)."""
-        return float(self._durations.sum())
+        return float(self.durations.sum())
 
     @property
     def dim(self) -> int:
@@ -267,9 +282,9 @@ class Path:
     # -- kinematics -------------------------------------------------------------------
     def poses(self) -> Array:
         """Poses at the segment boundaries, shape (n + 1, 3) or (n + 1, 4, 4), exact."""
-        out = [self._start]
-        q = self._start
-        for c, t in zip(self._controls, self._durations, strict=True):
+        out = [self.start]
+        q = self.start
+        for c, t in zip(self._controls, self.durations, strict=True):
             q = _flow(self.dim, q, c.vector, np.asarray(t))
             out.append(q)
         return np.stack(out)
@@ -282,8 +297,8 @@ class Path:
         """Poses at times ``t`` (clipped to ``[0, length]``), shape ``t.shape + pose shape``."""
         tt = np.clip(_validate.finite(t, "t"), 0.0, self.length)
         if not self._controls:
-            return np.broadcast_to(self._start, (*tt.shape, *self._start.shape)).copy()
-        cum = np.concatenate([[0.0], np.cumsum(self._durations)])
+            return np.broadcast_to(self.start, (*tt.shape, *self.start.shape)).copy()
+        cum = np.concatenate([[0.0], np.cumsum(self.durations)])
         seg = np.clip(np.searchsorted(cum, tt, side="right") - 1, 0, len(self._controls) - 1)
         q = self.poses()[seg]
         tw = np.array([c.twist for c in self._controls])[seg]
@@ -305,7 +320,7 @@ class Path:
         ndarray, shape (m, 3) or (m, 4, 4)
         """
         length = self.length
-        cum = np.concatenate([[0.0], np.cumsum(self._durations)])
+        cum = np.concatenate([[0.0], np.cumsum(self.durations)])
         if n is not None and step is not None:
             raise ShapeError("give n or step, not both")
         if n is not None:
@@ -322,9 +337,9 @@ class Path:
     def moved(self, g: ArrayLike) -> Path:
         """The same segments from the start ``g ∘ start`` (left-invariance, references §1.1)."""
         if self.dim == 2:
-            new = se2.compose(g, self._start)
+            new = se2.compose(g, self.start)
         else:
-            new = se3.compose(g, self._start)
+            new = se3.compose(g, self.start)
         return Path(self._system, new, self.segments, meta=self._meta)
 
     def certificate(self, tol: float = 1e-9) -> Any:
@@ -350,10 +365,10 @@ class Path:
         """A JSON-ready dict; floats round-trip exactly through ``json``."""
         d: dict[str, Any] = {
             "system": self._system.to_dict(),
-            "start": self._start.tolist(),
+            "start": self.start.tolist(),
             "segments": [
                 {"control": c.name, "duration": float(t)}
-                for c, t in zip(self._controls, self._durations, strict=True)
+                for c, t in zip(self._controls, self.durations, strict=True)
             ],
             "word": self.word,
             "length": self.length,
@@ -429,16 +444,16 @@ class Path:
             return NotImplemented
         return (
             self._system == other._system
-            and np.array_equal(self._start, other._start)
+            and np.array_equal(self.start, other.start)
             and self._controls == other._controls
-            and np.array_equal(self._durations, other._durations)
+            and np.array_equal(self.durations, other.durations)
         )
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         s = np.array2string(
-            self._start if self.dim == 2 else self._start[:3, 3], precision=4, separator=", "
+            self.start if self.dim == 2 else self.start[:3, 3], precision=4, separator=", "
         )
         segs = ", ".join(f"{c.name} {t:.6g}" for c, t in self.segments)
         return (

@@ -109,8 +109,9 @@ from ._closed_form import (
     prepare,
     raise_out_of_range,
     scalar_query,
+    trusted_path,
 )
-from .controls import System
+from .controls import Control, System
 from .errors import ShapeError
 from .path import Path, format_word
 
@@ -198,9 +199,10 @@ def _k() -> ModuleType:
 
 
 @lru_cache(maxsize=64)
-def _system(radius: float) -> System:
-    """``systems.reeds_shepp(radius)``, cached (a :class:`System` is immutable)."""
-    return systems.reeds_shepp(radius)
+def _system(radius: float) -> tuple[System, dict[str, Control]]:
+    """``systems.reeds_shepp(radius)`` and its controls by name, cached (a System is immutable)."""
+    system = systems.reeds_shepp(radius)
+    return system, {c.name: c for c in system.controls}
 
 
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
@@ -247,7 +249,7 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     """
     q = scalar_query(start, goal, radius)
     if q is not None:
-        d = _k().shortest_scalar(*q)[1]
+        d = (_kernels or _k()).distance_scalar(*q)
         if d != d:
             raise_out_of_range(q[:3], q[3:6], q[6])
         return float(d)
@@ -379,18 +381,9 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
         length=length.reshape(lead),
         ties=ties.reshape((*lead, 48)),
         _letters=LETTERS,
-        _system=_system,
+        _system=lambda r: _system(r)[0],
         _gear=True,
     )
-
-
-def _trusted_path(system: System, start: Array, segs: list[tuple[str, float]], word: str) -> Path:
-    """A :class:`Path` from the kernel's trusted output (see :meth:`Path._trusted`)."""
-    by_name = {c.name: c for c in system.controls}
-    return Path._trusted(
-        system, start, [by_name[n] for n, _ in segs], [t for _, t in segs],
-        {"method": "analytic", "word": word},
-    )  # fmt: skip
 
 
 def interpolate(start: ArrayLike, goal: ArrayLike, t: ArrayLike, radius: ArrayLike = 1.0) -> Array:
@@ -479,13 +472,13 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
     else:
         q = fast
-    w, d, *seg = _k().shortest_scalar(*q)
+    w, d, *seg = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
-    letters = LETTERS[w]
-    segs = [
-        (letter + ("+" if s > 0.0 else "-"), abs(s))
-        for letter, s in zip(letters, seg, strict=False)
-        if s != 0.0
-    ]
-    return _trusted_path(_system(q[6]), np.array(q[:3]), segs, WORDS[w])
+    names: list[str] = []
+    durs: list[float] = []
+    for letter, s in zip(LETTERS[w], seg, strict=False):
+        if s != 0.0:
+            names.append(letter + ("+" if s > 0.0 else "-"))
+            durs.append(abs(s))
+    return trusted_path(*_system(q[6]), q[:3], names, durs, WORDS[w])
