@@ -48,11 +48,11 @@ method (more) — and flags ``unique = False``. That member is *a* multiplier th
 the conditions hold, not *the* multiplier; the whole family is in ``Certificate.family``.
 The least-squares minimum-norm solution is only the starting point of that search. When
 the search fails it stops as soon as its lower bound proves that no member (within a
-ball of radius ``100 max(1, |mu0|)``) reaches ``tol``, so the margin then reported is that
+ball of radius ``100 max(1, |mu0|)`` in the nondimensional units below) reaches ``tol``, so the margin then reported is that
 of the best member found: an upper bound on the least violation.
 
 When no member of the normal family satisfies the conditions and the twists leave a
-null space, an **abnormal** multiplier (``H = 0``, ``|μ| = 1``) is searched in that null
+null space, an **abnormal** multiplier (``H = 0``, ``|μ| = 1`` in the nondimensional units of :func:`certify`) is searched in that null
 space the same way (references §2.7). A normal certificate is preferred when both exist.
 
 Singular arcs and chattering
@@ -71,9 +71,17 @@ Furtuna's thesis). A chattering certificate is not ``ok``.
 
 Segments, tolerance, speed
 --------------------------
-Only *active* segments count: duration ``> min_duration`` (default ``tol``), so zero
-segments and rounding-level slivers are dropped (they still move the pose). ``tol``
-bounds the residuals and the margin in units of ``H`` (``H = 1``). Planar models and the
+Only *active* segments count: duration ``> min_duration`` (default ``tol`` times the
+length unit ``ℓ`` below), so zero segments and rounding-level slivers are dropped (they
+still move the pose). ``tol`` bounds the residuals and the margin in units of ``H``
+(``H = 1``), on top of the rounding floor of the multiplier's size.
+
+**Scale invariance.** Scaling positions and radii by ``s`` scales durations by ``s``,
+leaves ``k`` and ``H`` unchanged and scales ``c`` (3-D ``J``) by ``s``. :func:`certify`
+works in the units of the length ``ℓ = max |v| / max |ω|`` over the controls (the
+turning radius of a car): twists ``(v, ω ℓ)``, times and lengths ``/ ℓ``, multiplier
+``(k, c / ℓ)``; rank decisions, the family search and the tests are made there, so the
+verdict does not depend on the scale. Planar models and the
 closed-form extremes run in numba kernels (:mod:`ksynth._pmp_kernels`, loaded on the first
 certificate, so ``import ksynth.pmp`` needs numpy only); the numpy reference formulas are
 kept beside them and tested against them. :func:`certify_batch` is numpy over the path
@@ -1115,16 +1123,24 @@ def certify(
         A planar or spatial path.
     tol : float
         Tolerance (> 0) on the Lagrange residuals and the margin, in units of ``H``
-        (``H = 1`` for a normal extremal). Also the tie tolerance for singular arcs.
+        (``H = 1`` for a normal extremal; ``H`` is dimensionless, so ``tol`` is relative
+        and the same at every scale). A Hamiltonian is compared with ``H`` to ``tol`` plus
+        its rounding floor ``(n + 1) eps (|k|_1 size_lin + |c'|_1 size_ang)`` (``n``
+        active segments, ``c' = c / ℓ``, sizes of the nondimensional twists along the
+        path, at least 1 for the linear part): about ``1e-14`` for a path of the size of
+        its turning radius, and larger only where the multiplier is huge (a path ``1e7``
+        times shorter than its radius has ``|k| ~ 1e7``; the floor is then ``~1e-8``).
+        Also the tie tolerance for singular arcs.
     controls : System, optional
         The control set ``U`` of the maximum condition; default ``path.system``. A path
         segment whose control is not in ``U`` must be an average of controls of ``U``
         tied with it (a relaxed, chattering arc).
     min_duration : float, optional
         Segments with duration ``<= min_duration`` do not count (they still move the
-        pose). Default ``tol``: zero-duration segments, and rounding-level ones such as the
+        pose). Default ``tol ℓ`` (``ℓ`` the length unit of the Notes; ``tol`` for unit
+        speed and radius): zero-duration segments, and rounding-level ones such as the
         ``~1e-10`` slivers a closed form leaves when it clamps a degenerate segment, whose
-        removal moves the path by less than ``tol``. Pass 0 to count every segment of
+        removal moves the path by less than ``tol ℓ``. Pass 0 to count every segment of
         positive duration.
 
     Returns
@@ -1146,18 +1162,32 @@ def certify(
     -----
     How the multiplier is found (references §2.3, §6.2):
 
+    0. **Units.** Everything is nondimensional: with the length unit
+       ``ℓ = max |v| / max |ω|`` over the controls (the turning radius of a car, 1 when
+       the controls lack rotation or translation), a row ``(lin, ω)`` becomes
+       ``(lin, ω ℓ)``, times along translations ``τ / ℓ``, and the multiplier
+       ``(k, c / ℓ)``; the Hamiltonians are the same numbers. Scaling the problem by
+       ``s`` scales ``ℓ`` by ``s``, so the nondimensional problem, hence every decision
+       below, is the same at every scale; ``c`` is mapped back (``c = ℓ c'``).
     1. The rows of ``A`` are the spatial twists of the active segments, computed in a
        frame translated to the path's start (for accuracy far from the origin; ``c`` is
-       converted back to the world frame). An SVD gives the rank, with singular values
-       below ``1e-7`` of the largest treated as zero: rounding (``~1e-16``) then moves the
-       multiplier by at most ``~1e-9`` along the directions kept, and a nearly dependent
-       direction is left to the family search below, which still enforces its row through
-       the residual.
+       converted back to the world frame). An SVD of the nondimensional rows gives the
+       rank, with singular values below ``1e-7`` of the largest treated as free: rounding
+       (``~1e-16``) then moves the multiplier by at most ``~1e-9`` along the directions
+       kept, and a nearly dependent direction is left to the family search below, which
+       still enforces its row through the residual.
     2. **Normal**: a particular solution of ``A μ = 1`` (least squares) and the null-space
        basis give the family. With a null space, the member minimising
-       ``max(margin, |residual|)`` is found by bisection or the ellipsoid method (convex).
+       ``max(margin, |residual|)`` is found by bisection or the ellipsoid method (convex)
+       in a ball of radius ``100 max(1, |μ0|)``. When that fails and some singular values
+       lie between rounding (``1e-12`` of the largest) and ``1e-7``, the search starts
+       again from the least-squares solution that keeps those weakly determined
+       directions; its norm sets the radius, so a large multiplier (``|k| ~ 1e7`` for a
+       path ``1e7`` times shorter than its radius) is reached. The better member is kept;
+       when it is the second, the family reported is that solution plus the directions
+       below rounding.
     3. **Abnormal**: if no normal member passes and a null space exists, ``μ`` with
-       ``|μ| = 1`` in the null space and ``max H <= 0`` is searched the same way (the cone
+       ``|μ'| = 1`` (nondimensional: ``|k|² + |c / ℓ|² = 1``) in the null space and ``max H <= 0`` is searched the same way (the cone
        is met on the faces ``z_j = ±1`` of the null-space coordinates).
     4. The margin is the largest ``H_u - H`` over all controls and active segments, from
        the closed form of references §2.5 (in 3-D, the Hamiltonian along a rotation is
