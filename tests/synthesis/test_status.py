@@ -97,3 +97,13 @@ def test_status_and_infimum_round_trip_through_zarr(lr_map, tmp_path):
     np.testing.assert_array_equal(r.status, m.status)
     np.testing.assert_array_equal(r.infimum, m.infimum)
     np.testing.assert_array_equal(r.length, m.length)
+
+
+def test_classify_a_chattering_start_raises():
+    from ksynth import classify
+
+    # (3, 0, 0) -> origin: the Dubins optimum is S-heavy (LSL / RSR), so L, R only chatter
+    with pytest.raises(NoMinimizerError):
+        classify(LR, (3.0, 0.5, 0.0))
+    r = classify(LR, (0.0, 0.0, 1.0))  # a pure turn: attained
+    assert r.sides[0].word != "" and np.isfinite(r.sides[0].length)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,7 +29,8 @@ class Side:
     label : frozenset of str
         The optimal word or tie class on this side.
     word : str
-        Its representative word (the first in the table order).
+        Its representative word (the first in the table order); "" for a side without a
+        shortest path (see :data:`ksynth.synthesis.STATUS`).
     length : float
         The optimal length on this side next to the point.
     k : ndarray, shape (2,)
@@ -127,6 +129,12 @@ def classify(
     -------
     Classification
 
+    Raises
+    ------
+    UnreachableGoalError, NoMinimizerError
+        (systems without a closed form) If no shortest path reaches the goal from ``pose``:
+        unreachable, or an infimum that no path attains (chattering).
+
     Examples
     --------
     >>> from ksynth import classify, systems
@@ -189,11 +197,15 @@ def classify(
 
 def _classify_by_continuation(system: System, start: Array, radius: float | None) -> Classification:
     """Classify with a 9 × 9 synthesis map by continuation around ``start`` (goal frame)."""
-    from .map import synthesis
+    from .map import IncompleteSynthesisWarning, synthesis
 
     r = float(radius) if radius is not None else 1e-3 * (1 + float(np.hypot(*start[:2])))
     ext = (start[0] - r, start[0] + r, start[1] - r, start[1] + r)
-    m = synthesis(system, float(start[2]), extent=ext, resolution=9, trace=False)
+    with warnings.catch_warnings():  # a start without a shortest path raises below
+        warnings.simplefilter("ignore", IncompleteSynthesisWarning)
+        m = synthesis(system, float(start[2]), extent=ext, resolution=9, trace=False)
+    if m.status[4, 4] != 0:
+        m.path(4, 4)  # raises UnreachableGoalError / NoMinimizerError / SearchFailedError
     labels = [m.label(j, i) for j in range(9) for i in range(9)]
     centre = m.label(4, 4)
     lengths: dict[str, float] = {w: np.inf for w in m.words}
@@ -206,7 +218,9 @@ def _classify_by_continuation(system: System, start: Array, radius: float | None
         p = (m.x[i], m.y[j])
         lam3 = k[0] * p[1] - k[1] * p[0] + c
         lab = m.label(j, i)
-        return Side(lab, m.words[int(m.word[j, i])], float(m.length[j, i]), k, c,
+        w = int(m.word[j, i])
+        name = m.words[w] if w >= 0 else ""  # a node without a shortest path (status != ok)
+        return Side(lab, name, float(m.length[j, i]), k, c,
                     -np.array([k[0], k[1], lam3]))  # fmt: skip
 
     if len(set(labels)) == 1:

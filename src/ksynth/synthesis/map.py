@@ -224,9 +224,11 @@ class SynthesisMap:
 
     def __repr__(self) -> str:
         kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
+        cells = "" if self.ok.all() else f", cells {self.status_counts()}"
         return (
             f"SynthesisMap({self.system.name}, θ={self.theta:g}, grid {len(self.x)}×{len(self.y)}, "
-            f"extent={self.extent}, {len(self.regions)} regions, curves {kinds}; {CONVENTION})"
+            f"extent={self.extent}, {len(self.regions)} regions, curves {kinds}{cells}; "
+            f"{CONVENTION})"
         )
 
     # -- drawing ----------------------------------------------------------------------
