@@ -741,12 +741,21 @@ def _model_3d_ref(path: Path, U: System, min_dur: float) -> _Model:
     )  # fmt: skip
 
 
+_SPEEDS: dict[int, tuple[System, float, float]] = {}
+
+
 def _speeds(U: System) -> tuple[float, float]:
-    """``(max |v|, max |ω|)`` over the body twists of ``U``."""
+    """``(max |v|, max |ω|)`` over the body twists of ``U`` (cached per System object)."""
+    hit = _SPEEDS.get(id(U))
+    if hit is not None and hit[0] is U:
+        return hit[1], hit[2]
     nl = 2 if U.dim == 2 else 3
     tw = U.twists
     v = float(np.sqrt((tw[:, :nl] ** 2).sum(axis=1)).max(initial=0.0))
     w = float(np.sqrt((tw[:, nl:] ** 2).sum(axis=1)).max(initial=0.0))
+    if len(_SPEEDS) >= 256:
+        _SPEEDS.clear()
+    _SPEEDS[id(U)] = (U, v, w)  # the reference keeps the id from being reused
     return v, w
 
 
@@ -1253,7 +1262,7 @@ def _normal_member(
 ) -> tuple[Array, float]:
     """The member of ``mu0 + span(N)`` minimising ``max(margin, |residual|)`` (normal)."""
     if not N.shape[0]:
-        return mu0, _objective(model, mu0, 1.0)[0]
+        return mu0, math.inf  # unique: the caller evaluates it
     radius = _SEARCH_RADIUS * max(1.0, float(np.linalg.norm(mu0)))
 
     def fun_n(z: Array) -> tuple[float, Array]:
@@ -1300,15 +1309,22 @@ def _certify_model(model_w: _Model, tol: float, ell: float = 1.0) -> Certificate
         return Vt[:r].T @ (proj[:r] / s[:r]) if r else np.zeros(D)
 
     mu0 = pinv(rank)
-    # rounding floor of the Hamiltonians (see _rounding): tol is met on top of it
-    f_lin, f_ang = _rounding(model)
+    # rounding floor of the Hamiltonians (see _rounding): tol is met on top of it;
+    # computed only when a value exceeds tol itself (it is ~1e-14 for most paths)
+    floor: list[tuple[float, float]] = []
 
-    def tol_at(mu: Array) -> float:
-        return tol + f_lin * float(np.abs(mu[:dim]).sum()) + f_ang * float(np.abs(mu[dim:]).sum())
+    def tol_at(mu: Array, value: float = math.inf) -> float:
+        if value <= tol:
+            return tol
+        if not floor:
+            floor.append(_rounding(model))
+        f_lin, f_ang = floor[0]
+        ml = mu.tolist()
+        return tol + f_lin * sum(map(abs, ml[:dim])) + f_ang * sum(map(abs, ml[dim:]))
 
-    normal_mu, n_obj = _normal_member(model, mu0, N, target, tol_at(mu0))
+    normal_mu, n_obj = _normal_member(model, mu0, N, target, tol_at(mu0) if d else tol)
     fam_basis = N
-    if n_obj > tol_at(normal_mu) and rank_num > rank:
+    if rank_num > rank and n_obj > tol_at(normal_mu, n_obj):
         # weakly determined directions (rounding < s < _RANK_RTOL): start again from the
         # least-squares solution that keeps them (its norm sets the search radius), and
         # keep whichever member is better
@@ -1319,7 +1335,7 @@ def _certify_model(model_w: _Model, tol: float, ell: float = 1.0) -> Certificate
     n_val, n_arg, n_lo = _hext(model, normal_mu)
     n_res = A @ normal_mu - 1.0
     n_margin = float(n_val.max()) - 1.0
-    n_tol = tol_at(normal_mu)
+    n_tol = tol_at(normal_mu, max(float(np.abs(n_res).max()), n_margin))
     n_pass = float(np.abs(n_res).max()) <= n_tol and n_margin <= n_tol
 
     chosen_mu, H, res, val, arg, lo = normal_mu, 1.0, n_res, n_val, n_arg, n_lo
@@ -1357,7 +1373,7 @@ def _certify_model(model_w: _Model, tol: float, ell: float = 1.0) -> Certificate
         a_val, a_arg, a_lo = _hext(model, a_mu)
         a_res = A @ a_mu
         a_margin = float(a_val.max())
-        a_tol = tol_at(a_mu)
+        a_tol = tol_at(a_mu, max(float(np.abs(a_res).max()), a_margin))
         if float(np.abs(a_res).max()) <= a_tol and a_margin <= a_tol:
             chosen_mu, H, res, val, arg, lo = a_mu, 0.0, a_res, a_val, a_arg, a_lo
         else:
@@ -1373,7 +1389,8 @@ def _certify_model(model_w: _Model, tol: float, ell: float = 1.0) -> Certificate
     margin_at = (model.seg[mi], model.U.controls[mj].name, m_time)
 
     # --- singular arcs, foreign controls -------------------------------------------------
-    tol_e = tol_at(chosen_mu)  # tol on top of the rounding floor of this multiplier
+    # tol on top of the rounding floor of this multiplier (where anything exceeds tol)
+    tol_e = tol_at(chosen_mu, max(float(np.abs(res).max()), float(val.max()) - H))
     tied = (val - H <= tol_e) & (H - lo <= tol_e)
     kvec = chosen_mu[:dim]
     arcs: list[SingularArc] = []
