@@ -83,6 +83,13 @@ def test_page_is_self_contained(page):
     assert len(html) > 3_000_000  # plotly.js itself is inlined
 
 
+def test_map_method_writes_the_same_page(maps, tmp_path):
+    out = maps[0].to_html(tmp_path / "one.html", title="one slice")
+    data = _data(out.read_text(encoding="utf-8"))
+    ref = _data(to_html(maps[0], tmp_path / "ref.html", title="one slice").read_text("utf-8"))
+    assert data == ref
+
+
 def test_embedded_data_decode_to_the_map(page, maps):
     data = _data(page.read_text(encoding="utf-8"))
     assert data["system"]["name"] == maps[0].system.name

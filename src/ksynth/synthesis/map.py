@@ -17,6 +17,8 @@ once per map when any cell is not ``ok``.
 
 from __future__ import annotations
 
+import os
+import pathlib
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -256,6 +258,16 @@ class SynthesisMap:
     def to_zarr(self, path: str) -> None:
         """Write the map to a zarr store (needs xarray + zarr)."""
         self.to_xarray().to_zarr(path, mode="w", consolidated=False)
+
+    def to_html(self, path: str | os.PathLike[str], *, title: str | None = None) -> pathlib.Path:
+        """Write an interactive, self-contained HTML page of this slice (needs plotly).
+
+        See :func:`ksynth.view.to_html` (hover for word, length and multipliers; click a
+        start for its optimal path). Returns the path written.
+        """
+        from ..view import to_html  # the viewer is a face above synthesis: imported on use
+
+        return to_html(self, path, title=title)
 
 
 #: Default of :func:`synthesis`'s ``max_memory``: 4 GiB.
