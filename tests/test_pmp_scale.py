@@ -127,12 +127,6 @@ def test_far_sideways_rs_goals():
                 assert not cert.ok and cert.margin > 1.0 / Y, (Y, cert.reason)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reeds_shepp.shortest_path returns, for some far sideways goals, a tied word "
-    "(L+ S+ R+, R+ | L- S- R-) longer than R+ | L- S- R- | L+ by ~1e-13 relative; it is "
-    "not an extremal (margin ~4/Y), so its certificate fails (a reeds_shepp issue)",
-)
 def test_far_sideways_shortest_path_certifies():
     for Y in np.geomspace(1e2, 1e5, 100):
         assert pmp.certify(rs.shortest_path((0, 0, 0), (0, Y, 0), 1.0)).ok

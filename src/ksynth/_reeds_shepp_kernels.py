@@ -62,8 +62,9 @@ SMALL_ARC = 0.05
 #: Two words tie when their lengths differ by at most ``TIE_RTOL * L*``.
 TIE_RTOL = 1e-10
 #: The representative is the first word within ``REP_RTOL * L*`` of the shortest (the
-#: shortest up to rounding): a word tied only to ``TIE_RTOL`` is not the returned path.
-REP_RTOL = 1e-13
+#: shortest up to a few ulps): a word tied only to ``TIE_RTOL`` is not the returned path
+#: (far sideways goals tie non-extremal words to 1e-13).
+REP_RTOL = 1e-15
 #: The floors ``LEN_ATOL``, ``END_ATOL`` count for at most ``FLOOR_RTOL * scale`` and
 #: the rounding of the input coordinates for at most ``EPS_RTOL * scale``, so that no
 #: margin lets a candidate miss a small (or far) query by more than ~1e-9 of its size.

@@ -69,11 +69,13 @@ Ties
 Word ``w`` is tied when ``L_w <= L* (1 + TIE_RTOL)`` with :data:`TIE_RTOL` ``= 1e-10``
 (relative, so that the words of a tiny query are not all tied). All tied words are
 reported in ``ShortestPaths.ties``; the representative ``word`` is the first word in
-:data:`WORDS` order within ``1e-13`` (relative) of the minimum — the shortest tied word up
-to rounding (far sideways goals tie words whose formulas round differently, up to
-``1e-10`` apart). ``length`` is the minimum over the words (the number :func:`distance`
+:data:`WORDS` order within ``1e-15`` (relative, a few units in the last place) of the
+minimum — the shortest tied word. Far sideways goals ``(0, Y, 0)`` tie words to ``1e-13``
+that are not the same path: ``L+ S+ R+`` is longer than ``R+ | L- S- R- | L+`` by
+``~2e-9`` at ``Y = 1e5`` and is not an extremal (its certificate fails), so the tie
+tolerance never picks the representative. ``length`` is the minimum over the words (the number :func:`distance`
 returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those of the
-representative, whose absolute sum equals ``length`` to ``1e-13`` relative, and
+representative, whose absolute sum equals ``length`` to ``1e-15`` relative, and
 :func:`shortest_path` returns that same word. Genuine ties are common: a straight line
 or a single arc is reached by several CSC words with zero arcs, and C|C|C optima always
 come in pairs (``L+ | R- | L+`` and ``R- | L+ | R-`` both turn counter-clockwise
