@@ -121,12 +121,13 @@ def trusted_path(
     names: list[str],
     durations: list[float],
     word: str,
+    tied: int,
 ) -> Path:
     """A :class:`Path` from a kernel's trusted output (see :meth:`Path._trusted`):
-    controls looked up in ``by_name`` (the system's controls by name, cached by the caller)."""
-    return Path._trusted(
-        system, start, [by_name[n] for n in names], durations, {"method": "analytic", "word": word}
-    )
+    controls looked up in ``by_name`` (the system's controls by name, cached by the caller).
+    ``meta`` holds the method, the word and ``tied``, the number of words tied with it."""
+    meta = {"method": "analytic", "word": word, "tied": tied}
+    return Path._trusted(system, start, [by_name[n] for n in names], durations, meta)
 
 
 def raise_out_of_range(start: Any, goal: Any, radius: float, where: str = "") -> None:
@@ -205,6 +206,8 @@ class ShortestPaths:
     _letters: tuple[str, ...]
     _system: Callable[[float], System]
     _gear: bool
+    #: ``(start, goal, radius) -> (lengths (n_words,), segments (n_words, K))`` of one query
+    _all_segments: Callable[[Array, Array, float], tuple[Array, Array]]
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -228,16 +231,33 @@ class ShortestPaths:
         seg = self.segments[i]
         if seg.ndim != 1:
             raise IndexError(f"index {i!r} does not select a single query")
-        radius = float(self.radius[i])
-        system = self._system(radius)
-        letters = self._letters[int(self.word[i])]
+        return self._word_path(i, int(self.word[i]), seg)
+
+    def tied_paths(self, i: int | tuple[int, ...] = ()) -> list[Path]:
+        """The paths of every word tied at query ``i``, shortest first (the representative
+        first among equal lengths).
+
+        Tied words reach the optimal length within the tie tolerance; at extreme ratios of
+        query to radius some are the same length to rounding but not the same path (see
+        the module docstring), which is why :func:`ksynth.shortest_path` certifies them in
+        this order.
+        """
+        if self.segments[i].ndim != 1:
+            raise IndexError(f"index {i!r} does not select a single query")
+        lens, segs = self._all_segments(self.start[i], self.goal[i], float(self.radius[i]))
+        rep = int(self.word[i])
+        words = sorted(np.flatnonzero(self.ties[i]).tolist(), key=lambda w: (lens[w], w != rep))
+        return [self._word_path(i, w, segs[w]) for w in words]
+
+    def _word_path(self, i: int | tuple[int, ...], w: int, seg: Array) -> Path:
+        system = self._system(float(self.radius[i]))
         segs = []
-        for letter, s in zip(letters, seg, strict=False):
+        for letter, s in zip(self._letters[w], seg, strict=False):
             if s == 0.0:
                 continue
             name = letter + ("+" if s > 0 else "-") if self._gear else letter
             segs.append((name, abs(float(s))))  # unit speed: duration = length
-        meta = {"method": "analytic", "word": self.word_names[int(self.word[i])]}
+        meta = {"method": "analytic", "word": self.word_names[w], "tied": int(self.ties[i].sum())}
         return Path(system, self.start[i], segs, meta=meta)
 
     def pose_at(self, s: ArrayLike) -> Array:

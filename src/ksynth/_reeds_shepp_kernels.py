@@ -785,15 +785,18 @@ def distance_scalar(sx, sy, st, gx, gy, gt, r):
 
 @njit(cache=True)
 def shortest_scalar(sx, sy, st, gx, gy, gt, r):
-    """One query: ``(word, length, s0, s1, s2, s3, s4)`` (segments in length units; NaN
-    out of the representable range)."""
+    """One query: ``(word, length, s0, s1, s2, s3, s4, n_tied)`` (segments in length
+    units; NaN out of the representable range; ``n_tied`` the number of tied words)."""
     lens = np.empty(NWORDS)
     segs = np.empty((NWORDS, NSEG))
     ties = np.empty(NWORDS, dtype=np.bool_)
     x, y, p, e, ax, nz = _normalise(sx, sy, st, gx, gy, gt, r)
     best = _solve(x, y, p, e, ax, lens, segs, True)
     rep = _pick(lens, best, ties)
+    n_tied = 0
+    for k in range(NWORDS):
+        n_tied += ties[k]
     if not _in_range(x, y, p, ax, nz, best, r):
-        return rep, NAN, NAN, NAN, NAN, NAN, NAN
+        return rep, NAN, NAN, NAN, NAN, NAN, NAN, n_tied
     row = segs[rep]
-    return rep, r * best, r * row[0], r * row[1], r * row[2], r * row[3], r * row[4]
+    return rep, r * best, r * row[0], r * row[1], r * row[2], r * row[3], r * row[4], n_tied

@@ -308,6 +308,7 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
         ties=ties.reshape((*lead, 6)),
         _letters=WORDS,
         _system=lambda r: _system(r)[0],
+        _all_segments=_all_words_segments,
         _gear=False,
     )
 
@@ -395,7 +396,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
                 f"the leading shape is {lead} (use shortest() for batches)"
             )
         q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
-    w, t, p, s, d, _ = (_kernels or _k()).shortest_scalar(*q)
+    w, t, p, s, d, bits = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     word = WORDS[w]
@@ -405,4 +406,4 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         if d != 0.0:
             names.append(letter)
             durs.append(d)
-    return trusted_path(*_system(q[6]), q[:3], names, durs, word)
+    return trusted_path(*_system(q[6]), q[:3], names, durs, word, int(bits).bit_count())

@@ -751,8 +751,9 @@ def _speeds(U: System) -> tuple[float, float]:
         return hit[1], hit[2]
     nl = 2 if U.dim == 2 else 3
     tw = U.twists
-    v = float(np.sqrt((tw[:, :nl] ** 2).sum(axis=1)).max(initial=0.0))
-    w = float(np.sqrt((tw[:, nl:] ** 2).sum(axis=1)).max(initial=0.0))
+    # norms without overflow: rates of 1e300 (radii of 1e-300) square to inf
+    v = float(max((math.hypot(*row) for row in tw[:, :nl].tolist()), default=0.0))
+    w = float(max((math.hypot(*row) for row in tw[:, nl:].tolist()), default=0.0))
     if len(_SPEEDS) >= 256:
         _SPEEDS.clear()
     _SPEEDS[id(U)] = (U, v, w)  # the reference keeps the id from being reused

@@ -384,6 +384,7 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
         ties=ties.reshape((*lead, 48)),
         _letters=LETTERS,
         _system=lambda r: _system(r)[0],
+        _all_segments=_all_words_segments,
         _gear=True,
     )
 
@@ -474,13 +475,13 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
     else:
         q = fast
-    w, d, *seg = (_kernels or _k()).shortest_scalar(*q)
+    w, d, s0, s1, s2, s3, s4, n_tied = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     names: list[str] = []
     durs: list[float] = []
-    for letter, s in zip(LETTERS[w], seg, strict=False):
+    for letter, s in zip(LETTERS[w], (s0, s1, s2, s3, s4), strict=False):
         if s != 0.0:
             names.append(letter + ("+" if s > 0.0 else "-"))
             durs.append(abs(s))
-    return trusted_path(*_system(q[6]), q[:3], names, durs, WORDS[w])
+    return trusted_path(*_system(q[6]), q[:3], names, durs, WORDS[w], n_tied)

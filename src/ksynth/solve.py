@@ -273,6 +273,22 @@ def closed_form_of(system: System, rtol: float = 1e-12) -> ClosedForm | None:
 # ---------------------------------------------------------------------------------------
 # input checks
 # ---------------------------------------------------------------------------------------
+_CF_CACHE: dict[int, tuple[System, ClosedForm | None]] = {}
+
+
+def _closed_form_cached(system: System) -> ClosedForm | None:
+    """:func:`closed_form_of`, cached per System object (Systems are immutable; the
+    detection costs more than a closed-form query)."""
+    hit = _CF_CACHE.get(id(system))
+    if hit is not None and hit[0] is system:
+        return hit[1]
+    cf = closed_form_of(system)
+    if len(_CF_CACHE) >= 256:
+        _CF_CACHE.clear()
+    _CF_CACHE[id(system)] = (system, cf)  # the reference keeps the id from being reused
+    return cf
+
+
 def _check_system(system: Any) -> System:
     if not isinstance(system, System):
         raise UnknownControlError(f"system must be a ksynth.System, got {system!r}")
@@ -351,10 +367,13 @@ def shortest_path(
     -------
     Path
         Segments of the user's controls (by name), from ``start``; ``end()`` equals
-        ``goal`` to rounding. ``path.certificate()`` is computed and cached;
-        ``path.meta`` records ``method`` (``"analytic"``, ``"pmp"``, ``"lp"``,
-        ``"rotation"``), the search bounds it was complete up to, candidate counts,
-        timing, and a summary of the certificate.
+        ``goal`` to rounding. ``path.certificate()`` holds: the search returns only
+        certified candidates; a closed-form answer whose word is untied is the closed
+        form's optimum and is certified on demand (cached), one whose word ties with
+        others is the shortest tied word that certifies. ``path.meta`` records
+        ``method`` (``"analytic"``, ``"pmp"``, ``"lp"``, ``"rotation"``), the search
+        bounds it was complete up to, candidate counts, timing, and (where computed) a
+        summary of the certificate.
 
     Raises
     ------
@@ -393,7 +412,7 @@ def shortest_path(
     bound = None
     if max_length is not None:
         bound = float(_validate.positive(max_length, "max_length"))
-    cf = closed_form_of(system) if method in ("auto", "analytic") else None
+    cf = _closed_form_cached(system) if method in ("auto", "analytic") else None
     if method == "analytic" and cf is None:
         raise ControlSetError(
             f"method='analytic' needs a Dubins or Reeds–Shepp car (up to frame, radius and "
@@ -447,7 +466,7 @@ def shortest_paths(
     elif st.shape != gl.shape:
         raise ShapeError(f"start must have shape (3,) or {gl.shape}, got {st.shape}")
     method = _check_method(method)
-    cf = closed_form_of(system) if method in ("auto", "analytic") else None
+    cf = _closed_form_cached(system) if method in ("auto", "analytic") else None
     if method == "analytic" and cf is None:
         return [shortest_path(system, st[0], gl[0], method="analytic")]
     if cf is not None and len(gl):
@@ -502,23 +521,66 @@ def _map_closed_form(
     return Path(system, start, segs, meta=meta)
 
 
-def _analytic(system: System, cf: ClosedForm, st: Array, gl: Array, t0: float) -> Path | None:
-    mod = _cf_module(cf.kind)
-    if mod is None:
-        return None
-    h = cf.frame
-    canon = mod.shortest_path(se2.compose(st, h), se2.compose(gl, h), cf.radius)
+def _analytic_path(
+    system: System, cf: ClosedForm, res: Any, i: int | tuple[int, ...], start: Array
+) -> Path:
+    """Query ``i`` of a closed-form batch ``res`` as a path of ``system``.
+
+    An untied word is the closed form's optimum (Dubins 1957, Reeds & Shepp 1990): its
+    certificate is computed on demand (:meth:`Path.certificate`), which keeps a single
+    query near the closed form's own latency. Where words tie, the shortest one whose
+    certificate holds is returned (at extreme ratios of query to radius a tied word can
+    be the same length to rounding without being an extremal).
+    """
     meta = {
         "method": "analytic",
         "closed_form": cf.kind,
         "radius": cf.radius,
         "speed": cf.speed,
-        "word": canon.meta.get("word", canon.word),
-        "seconds": 0.0,
+        "word": res.word_names[int(res.word[i])],
     }
-    path = _map_closed_form(system, cf, st, canon, meta)
+    path = _map_closed_form(system, cf, start, res.path(i), meta)
+    if int(res.ties[i].sum()) <= 1:
+        return path
+    tol = DEFAULTS["certify_tol"]
+    if _finish(path, tol).certificate(tol).ok:
+        return path
+    for canon in res.tied_paths(i)[1:]:
+        alt = _map_closed_form(system, cf, start, canon, {**meta, "word": canon.meta["word"]})
+        if _finish(alt, tol).certificate(tol).ok:
+            return alt
+    return path  # none certifies (beyond what double precision resolves): the shortest
+
+
+def _analytic(system: System, cf: ClosedForm, st: Array, gl: Array, t0: float) -> Path | None:
+    mod = _cf_module(cf.kind)
+    if mod is None:
+        return None
+    a, b = _to_frame(st, cf.frame), _to_frame(gl, cf.frame)
+    canon = mod.shortest_path(a, b, cf.radius)  # the single-query fast path
+    if canon.meta["tied"] > 1:  # ties: the shortest tied word that certifies
+        path = _analytic_path(system, cf, mod.shortest(a, b, cf.radius), (), st)
+    else:
+        meta = {
+            "method": "analytic",
+            "closed_form": cf.kind,
+            "radius": cf.radius,
+            "speed": cf.speed,
+            "word": canon.meta["word"],
+        }
+        controls = [system.controls[cf.index[c.name]] for c in canon.controls]
+        durations = [t / cf.speed for t in canon.durations.tolist()]
+        path = Path._trusted(system, st, controls, durations, meta)
     path._meta["seconds"] = time.perf_counter() - t0
-    return _finish(path, DEFAULTS["certify_tol"])
+    return path
+
+
+def _to_frame(q: Array, h: Array) -> tuple[float, float, float]:
+    """``q ∘ h`` for one pose (the closed form's reference frame), in plain floats."""
+    x, y, th = q.tolist()
+    hx, hy, hb = h.tolist()
+    c, s = math.cos(th), math.sin(th)
+    return (x + c * hx - s * hy, y + s * hx + c * hy, th + hb)
 
 
 def _analytic_batch(system: System, cf: ClosedForm, st: Array, gl: Array) -> list[Path] | None:
@@ -527,20 +589,7 @@ def _analytic_batch(system: System, cf: ClosedForm, st: Array, gl: Array) -> lis
         return None
     h = cf.frame
     res = mod.shortest(se2.compose(st, h), se2.compose(gl, h), cf.radius)
-    out = []
-    for i in range(len(gl)):
-        canon = res.path(i)
-        meta = {
-            "method": "analytic",
-            "closed_form": cf.kind,
-            "radius": cf.radius,
-            "speed": cf.speed,
-            "word": res.word_names[int(res.word[i])],
-        }
-        out.append(
-            _finish(_map_closed_form(system, cf, st[i], canon, meta), DEFAULTS["certify_tol"])
-        )
-    return out
+    return [_analytic_path(system, cf, res, i, st[i]) for i in range(len(gl))]
 
 
 # ---------------------------------------------------------------------------------------
