@@ -62,7 +62,7 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def check_path(path: Path, start, goal, speed: float, radius: float) -> None:
+def check_path(path: Path, start, goal, speed: float, radius: float, certify=True) -> None:
     """The independent checks of a returned path (see the module docstring)."""
     st_, gl = np.asarray(start, float), np.asarray(goal, float)
     length = path.length
@@ -77,7 +77,7 @@ def check_path(path: Path, start, goal, speed: float, radius: float) -> None:
     assert abs(_wrap(end[2] - gl[2])) <= 1e-8 * max(1.0, length * speed / radius), (end, gl)
     # the certificate resolves H to the rounding of the positions: beyond paths of ~1e12
     # radii (positions 1e12 times the scale of the moments) it cannot decide (known limit)
-    if length * speed <= 1e12 * radius:
+    if certify and length * speed <= 1e12 * radius:
         cert = pmp.certify(path)
         assert cert.ok, cert.reason
 
@@ -94,7 +94,9 @@ def test_dubins_any_magnitude(start, goal, radius):
     except KsynthError:
         return
     assert d == pytest.approx(p.length, rel=1e-12, abs=0)
-    check_path(p, start, goal, 1.0, radius)
+    # the module's representative of words tied to rounding need not be an extremal (far
+    # sideways goals, documented); ksynth.shortest_path certifies among the tied words
+    check_path(p, start, goal, 1.0, radius, certify=p.meta["tied"] == 1)
 
 
 @fuzz
@@ -106,7 +108,9 @@ def test_reeds_shepp_any_magnitude(start, goal, radius):
     except KsynthError:
         return
     assert d == pytest.approx(p.length, rel=1e-12, abs=0)
-    check_path(p, start, goal, 1.0, radius)
+    # the module's representative of words tied to rounding need not be an extremal (far
+    # sideways goals, documented); ksynth.shortest_path certifies among the tied words
+    check_path(p, start, goal, 1.0, radius, certify=p.meta["tied"] == 1)
 
 
 @settings(fuzz, max_examples=60)
@@ -213,7 +217,11 @@ def test_synthesis_random_slices(kind, radius, theta, resolution):
     e = 3 * radius
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        m = ksynth.synthesis(system, theta, extent=(-e, e, -e, e), resolution=resolution)
+        try:
+            m = ksynth.synthesis(system, theta, extent=(-e, e, -e, e), resolution=resolution)
+        except KsynthError as exc:  # only for a heading that no closed form resolves
+            assert "theta" in str(exc) and 0 < abs(math.remainder(theta, 2 * math.pi)) < 1e-150
+            return
     lengths = np.asarray(m.length)
     assert np.all(np.isfinite(lengths))
     xs, ys = np.meshgrid(m.x, m.y)
@@ -228,8 +236,9 @@ json_values = st.recursive(
     st.one_of(
         st.none(), st.booleans(), st.floats(allow_nan=False), st.integers(), st.text(max_size=5)
     ),
-    lambda inner: st.one_of(
-        st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=8), inner, max_size=4)
+    lambda children: st.one_of(
+        st.lists(children, max_size=4),
+        st.dictionaries(st.text(max_size=8), children, max_size=4),
     ),
     max_leaves=12,
 )

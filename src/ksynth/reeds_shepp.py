@@ -73,7 +73,10 @@ reported in ``ShortestPaths.ties``; the representative ``word`` is the first wor
 minimum — the shortest tied word. Far sideways goals ``(0, Y, 0)`` tie words to ``1e-13``
 that are not the same path: ``L+ S+ R+`` is longer than ``R+ | L- S- R- | L+`` by
 ``~2e-9`` at ``Y = 1e5`` and is not an extremal (its certificate fails), so the tie
-tolerance never picks the representative. ``length`` is the minimum over the words (the number :func:`distance`
+tolerance never picks the representative. Beyond ``Y ~ 1e5 ρ`` the two round to the same
+length and either may be returned; ``meta["tied"]`` of :func:`shortest_path` counts the
+tied words, and :func:`ksynth.shortest_path` returns the shortest tied word whose
+certificate holds. ``length`` is the minimum over the words (the number :func:`distance`
 returns and ``all_words(...).min(-1)``, bit for bit); ``segments`` are those of the
 representative, whose absolute sum equals ``length`` to ``1e-15`` relative, and
 :func:`shortest_path` returns that same word. Genuine ties are common: a straight line

@@ -17,6 +17,7 @@ once per map when any cell is not ``ok``.
 
 from __future__ import annotations
 
+import math
 import os
 import pathlib
 import warnings
@@ -35,6 +36,7 @@ from ..errors import (
     DomainError,
     NoMinimizerError,
     NonFiniteError,
+    OutOfRangeError,
     ShapeError,
     UnreachableGoalError,
 )
@@ -309,7 +311,20 @@ def _theta(theta: Any) -> float:
     th = _validate.finite(theta, "theta")
     if th.shape != ():
         raise ShapeError(f"theta must be one heading (a scalar, radians), got shape {th.shape}")
+    turn = abs(math.remainder(float(th), 2 * math.pi))
+    if 0.0 < turn < _MIN_TURN:
+        # the node at the goal would be a turn in place by less than double precision
+        # resolves in units of the radius (the closed forms refuse such a query)
+        raise OutOfRangeError(
+            f"theta = {float(th)!r} rad is within {_MIN_TURN:g} rad of a whole turn without "
+            "being one: the start at the goal would turn in place by less than the closed "
+            "forms resolve; round theta to 0"
+        )
     return float(th)
+
+
+#: The smallest heading change the closed forms resolve (their ``MIN_SCALE``, radians).
+_MIN_TURN = 1e-150
 
 
 def estimate_memory(system: System, resolution: int | Sequence[int]) -> int:
