@@ -246,7 +246,9 @@ def test_no_command_is_an_error(capsys):
     assert "usage: ksynth" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("command", ["systems", "path", "certify", "synthesis", "classify", "demo"])
+@pytest.mark.parametrize(
+    "command", ["systems", "path", "certify", "synthesis", "classify", "demo", "warmup", "view"]
+)
 def test_every_subcommand_help(command, capsys):
     with pytest.raises(SystemExit) as e:
         main([command, "--help"])
@@ -260,3 +262,9 @@ def test_classify_takes_a_negative_coordinate(capsys):
     # the start (3, -2, 0) of the README lies in a region or on a curve: either way it prints
     assert main(["classify", "dubins", "3", "-2", "0"]) == 0
     assert "length" in capsys.readouterr().out
+
+
+def test_warmup_runs_every_step(capsys):
+    assert main(["warmup"]) == 0
+    out = capsys.readouterr().out
+    assert "generic search" in out and "ready in" in out

@@ -47,6 +47,10 @@ import math
 import numpy as np
 from numba import njit
 
+from ._compile_notice import install as _notice
+
+_notice()  # say once on stderr when these kernels compile (first use after install)
+
 TWO_PI = 2.0 * math.pi
 INV_TWO_PI = 1.0 / TWO_PI
 HALF_PI = 0.5 * math.pi

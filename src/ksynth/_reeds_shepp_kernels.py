@@ -40,6 +40,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._compile_notice import install as _notice
+
+_notice()  # say once on stderr when these kernels compile (first use after install)
+
 PI = math.pi
 HALF_PI = 0.5 * math.pi
 TWO_PI = 2.0 * math.pi

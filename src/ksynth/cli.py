@@ -255,6 +255,38 @@ def _cmd_classify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    """Compile (or load from numba's cache) every kernel with one small call each."""
+    import time
+
+    import numpy as np
+
+    from . import dubins, pmp, reeds_shepp, systems
+    from .path import PathBatch
+    from .solve import shortest_path
+    from .synthesis import synthesis
+
+    dd = systems.differential_drive()
+    steps = [
+        ("closed forms (Dubins)", lambda: dubins.shortest(np.zeros((2, 3)), (1, 2, 3))),
+        ("closed forms (Reeds-Shepp)", lambda: reeds_shepp.shortest(np.zeros((2, 3)), (1, 2, 3))),
+        ("single queries", lambda: (dubins.shortest_path((0, 0, 0), (1, 2, 3)),
+                                    reeds_shepp.shortest_path((0, 0, 0), (1, 2, 3)))),
+        ("path batches", lambda: PathBatch(dd, np.zeros(3), [[0, 1]], [[1.0, 2.0]]).end()),
+        ("PMP certificate", lambda: pmp.certify(dubins.shortest_path((0, 0, 0), (1, 2, 3)))),
+        ("generic search", lambda: shortest_path(dd, (0, 1, 0), (0, 0, 0))),
+        ("synthesis (closed form)", lambda: synthesis(systems.dubins(), 0.5, resolution=11)),
+        ("synthesis (continuation)", lambda: synthesis(dd, 0.5, resolution=5)),
+    ]  # fmt: skip
+    total = time.perf_counter()
+    for name, step in steps:
+        t = time.perf_counter()
+        step()
+        print(f"  {name:<28} {time.perf_counter() - t:7.2f} s")
+    print(f"ready in {time.perf_counter() - total:.1f} s (numba's cache now holds the kernels)")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from .demo import draw_demo
 
@@ -432,6 +464,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--title", help="page title (default: the system's name)")
     p.add_argument("--out", required=True, metavar="HTML", help="the page to write")
     p.set_defaults(func=_cmd_view)
+
+    p = _sub(sub, "warmup", "compile every kernel now (the first use after an install compiles)",
+             "ksynth warmup")  # fmt: skip
+    p.set_defaults(func=_cmd_warmup)
 
     p = _sub(sub, "demo", "compute and draw the demo figure into a PNG",
              "ksynth demo", "ksynth demo --out figure.png")  # fmt: skip

@@ -11,6 +11,10 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .._compile_notice import install as _notice
+
+_notice()  # say once on stderr when these kernels compile (first use after install)
+
 
 @njit(cache=True, inline="always")
 def body_step(vx, vy, w, t):  # pragma: no cover - compiled
