@@ -270,8 +270,9 @@ def _cmd_warmup(args: argparse.Namespace) -> int:
     steps = [
         ("closed forms (Dubins)", lambda: dubins.shortest(np.zeros((2, 3)), (1, 2, 3))),
         ("closed forms (Reeds-Shepp)", lambda: reeds_shepp.shortest(np.zeros((2, 3)), (1, 2, 3))),
-        ("single queries", lambda: (dubins.shortest_path((0, 0, 0), (1, 2, 3)),
-                                    reeds_shepp.shortest_path((0, 0, 0), (1, 2, 3)))),
+        ("single queries", lambda: [(m.distance((0, 0, 0), (1, 2, 3)),
+                                     m.shortest_path((0, 0, 0), (1, 2, 3)))
+                                    for m in (dubins, reeds_shepp)]),
         ("path batches", lambda: PathBatch(dd, np.zeros(3), [[0, 1]], [[1.0, 2.0]]).end()),
         ("PMP certificate", lambda: pmp.certify(dubins.shortest_path((0, 0, 0), (1, 2, 3)))),
         ("generic search", lambda: shortest_path(dd, (0, 1, 0), (0, 0, 0))),
