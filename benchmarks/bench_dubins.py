@@ -11,6 +11,10 @@ Run: ``.venv/bin/python benchmarks/bench_dubins.py [--n 200000]``
 * Single-query ``shortest_path`` latency (goal <= 20 µs) and scalar ``distance``.
 * Cold ``python -c "import ksynth, ksynth.dubins; ksynth.dubins.distance(...)"`` in a
   subprocess with numba's cache warm (goal <= 1.5 s).
+* The floor of the arithmetic: per query the kernel evaluates 2 sine-cosine pairs, 7 square
+  roots and 6 arctangents (4 ``atan2`` and 2 ``acos`` through ``atan2``); the same number of
+  libm calls on varying inputs in a compiled serial loop is the floor, and the batched
+  ``distance`` is printed as a multiple of it (goal <= 2x).
 """
 
 from __future__ import annotations
@@ -66,6 +70,27 @@ def _ompl_loop(start: np.ndarray, goal: np.ndarray) -> tuple[float, float, np.nd
         b.setYaw(t1)
         out.append(space.distance(a, b))
     return time.perf_counter() - t, time.process_time() - c, np.array(out)
+
+
+def _floor_kernel():
+    from numba import njit
+
+    @njit(cache=False)
+    def floor(x: np.ndarray) -> float:  # pragma: no cover - compiled
+        acc = 0.0
+        for i in range(x.shape[0]):
+            a, b = x[i, 0], x[i, 1]
+            s1, c1 = math.sin(a), math.cos(a)
+            s2, c2 = math.sin(b), math.cos(b)
+            r = math.sqrt(a * a + 1.0) + math.sqrt(b * b + 1.0) + math.sqrt(s1 + 2.0)
+            r += math.sqrt(c1 + 2.0) + math.sqrt(s2 + 2.0) + math.sqrt(c2 + 2.0)
+            r += math.sqrt(r)
+            t = math.atan2(s1, c2) + math.atan2(s2, c1) + math.atan2(a, r) + math.atan2(b, r)
+            t += math.atan2(r, a + 3.0) + math.atan2(r, b + 3.0)
+            acc += r + t
+        return acc
+
+    return floor
 
 
 def _cold_import(reps: int = 5) -> tuple[list[float], list[float]]:
@@ -147,6 +172,17 @@ def main() -> None:
         f"  shortest_path, one query       {lat * 1e6:8.2f} µs (tuples)  {lat_np * 1e6:.2f} µs (arrays)  (goal <= 20 µs)"
     )
     print(f"  distance, one query            {lat_d * 1e6:8.2f} µs")
+
+    floor = _floor_kernel()
+    xs = np.column_stack([start[:, 0], goal[:, 1]])
+    floor(xs[:10])  # compile
+    w_floor = min(_once(floor, xs)[0] for _ in range(3))
+    w_best = min(_once(dubins.distance, start, goal, 1.0)[0] for _ in range(3))
+    print(
+        f"  floor (2 sincos, 7 sqrt, 6 atan2 of libm per query, serial) {w_floor / n * 1e9:6.1f} ns"
+        f"/query; distance {w_best / n * 1e9:.1f} ns/query = {w_best / w_floor:.2f}x the floor"
+        " (goal <= 2x; the kernel's own polynomial sin/cos/atan2, on both cores)"
+    )
 
     cold, cold_cpu = _cold_import()
     print(

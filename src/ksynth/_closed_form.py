@@ -96,9 +96,16 @@ def scalar_query(
     """
     seq = (tuple, list)
     if type(start) not in seq or type(goal) not in seq:  # arrays, strings, other objects
+        pair = []
         for a in (start, goal):  # "abc" unpacks into three characters; (3, 1) arrays too
-            if isinstance(a, str | bytes) or (isinstance(a, np.ndarray) and a.shape != (3,)):
+            if isinstance(a, str | bytes):
                 return None
+            if isinstance(a, np.ndarray):
+                if a.shape != (3,):
+                    return None
+                a = a.tolist()  # plain floats: cheaper to unpack and convert
+            pair.append(a)
+        start, goal = pair
     try:
         x0, y0, t0 = start
         x1, y1, t1 = goal
