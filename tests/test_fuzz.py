@@ -85,26 +85,13 @@ def check_path(path: Path, start, goal, speed: float, radius: float, certify=Tru
 # --- closed forms ---------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("mod", [dubins, reeds_shepp], ids=["dubins", "reeds_shepp"])
 @fuzz
-@given(poses, poses, radii)
-def test_dubins_any_magnitude(start, goal, radius):
+@given(start=poses, goal=poses, radius=radii)
+def test_closed_forms_any_magnitude(mod, start, goal, radius):
     try:
-        d = float(dubins.distance(start, goal, radius))
-        p = dubins.shortest_path(start, goal, radius)
-    except KsynthError:
-        return
-    assert d == pytest.approx(p.length, rel=1e-12, abs=0)
-    # the module's representative of words tied to rounding need not be an extremal (far
-    # sideways goals, documented); ksynth.shortest_path certifies among the tied words
-    check_path(p, start, goal, 1.0, radius, certify=p.meta["tied"] == 1)
-
-
-@fuzz
-@given(poses, poses, radii)
-def test_reeds_shepp_any_magnitude(start, goal, radius):
-    try:
-        d = float(reeds_shepp.distance(start, goal, radius))
-        p = reeds_shepp.shortest_path(start, goal, radius)
+        d = float(mod.distance(start, goal, radius))
+        p = mod.shortest_path(start, goal, radius)
     except KsynthError:
         return
     assert d == pytest.approx(p.length, rel=1e-12, abs=0)
