@@ -1204,6 +1204,11 @@ def certify(
        ``C + A cos φ + B sin φ`` because the spatial twist is transported by the adjoint of
        a rotation about a fixed axis).
 
+    Known limit: a path that reaches ``~1e12 ℓ`` or more from its start carries moments
+    ``ω (k × p)`` that many times larger than its other rows; the rank decisions of step 1
+    then lose its smaller rows and a true optimum can be rejected (a Dubins ``LSL`` to a
+    goal ``2e32`` radii away fails). Up to ``1e12 ℓ`` the tests find no such rejection.
+
     Examples
     --------
     >>> import numpy as np
