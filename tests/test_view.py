@@ -421,3 +421,16 @@ def test_browser_flow_is_the_exact_flow(loaded):
     np.testing.assert_allclose(got[:, :2], want[:, :2], rtol=0, atol=1e-12)
     turn = np.remainder(got[:, 2] - want[:, 2] + np.pi, 2 * np.pi) - np.pi  # headings mod 2π
     np.testing.assert_allclose(turn, 0.0, atol=1e-12)
+
+
+def test_figure_colours_do_not_collide():
+    # path colours are not region colours or curve colours (a path reads against a map)
+    from ksynth.style import CONTROL_COLOURS, CURVE_STYLE, control_colours
+
+    regions = {c.upper() for c in palette(40)}
+    curves = {c.upper() for c, _, _ in CURVE_STYLE.values()}
+    paths = [c.upper() for c in control_colours(24)]
+    assert len(set(paths)) == 24 and paths[: len(CONTROL_COLOURS)] == [
+        c.upper() for c in CONTROL_COLOURS
+    ]
+    assert not (set(paths) & regions) and not (set(paths) & curves)

@@ -64,8 +64,8 @@ def draw_demo(out: str | FsPath = "ksynth-demo.png", resolution: int = 401) -> F
         ax.set_xlim(-4.02, 4.02)
         ax.set_ylim(-4.02, 4.02)
     fig.suptitle(
-        "ksynth: exact control synthesis on the slice θ = 0 "
-        "(goal at the origin with heading 0; start (x, y, θ) varies)"
+        "ksynth: exact control synthesis on the slice θ = 0 (goal at the origin with "
+        "heading 0; the start (x, y) varies; lengths in turning radii)"
     )
     fig.tight_layout()
     out = FsPath(out)

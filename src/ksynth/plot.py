@@ -9,12 +9,9 @@ from numpy.typing import ArrayLike
 
 from .errors import DimensionMismatchError
 from .path import Path
+from .style import control_colours
 
 __all__ = ["draw_pose", "plot_path"]
-
-# One colour per control, stable across calls (tab10 order).
-_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
-            "#7f7f7f", "#bcbd22", "#17becf"]  # fmt: skip
 
 
 def _axes(ax: Any) -> Any:
@@ -46,6 +43,10 @@ def plot_path(
 ) -> Any:
     """Draw a planar path, one colour per control, with its start and end poses.
 
+    Colours come from :func:`ksynth.style.control_colours` (dark, distinct from the
+    region and curve colours of a synthesis map); a segment in reverse gear (its body
+    origin moving backwards, ``vx < 0``) is dashed. Each control used gets a legend entry.
+
     Parameters
     ----------
     path : Path
@@ -69,13 +70,19 @@ def plot_path(
     fresh = ax is None
     ax = _axes(ax)
     names = path.system.names
+    colours = control_colours(len(names))
     poses = path.poses()
+    labelled = {str(h.get_label()) for h in ax.get_lines()}
     for i, (c, t) in enumerate(path.segments):
         if t <= 0:
             continue
         seg = Path(path.system, poses[i], [(c, t)]).sample()
-        colour = _COLOURS[names.index(c.name) % len(_COLOURS)]
-        ax.plot(seg[:, 0], seg[:, 1], color=colour, lw=linewidth, solid_capstyle="round")
+        colour = colours[names.index(c.name)]
+        ls = "--" if c.twist[0] < 0 else "-"  # reverse gear dashed
+        tag = f"control {c.name}"
+        ax.plot(seg[:, 0], seg[:, 1], color=colour, lw=linewidth, ls=ls, solid_capstyle="round",
+                label=tag if tag not in labelled else None)  # fmt: skip
+        labelled.add(tag)
         body_centre = c.center
         if circles and body_centre is not None and c.speed > 0:
             centre = poses[i][:2] + _rot(poses[i][2]) @ body_centre

@@ -57,6 +57,8 @@ def test_plot_draws(m):
 
     matplotlib.use("Agg")
     ax = m.plot()
-    assert "goal at the origin" in ax.get_title()
+    # the convention is stated once, above the figure, and the slice in the axes title
+    assert "goal at the origin" in ax.figure.texts[0].get_text()
+    assert "θ = " in ax.get_title()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("jump" in t for t in labels) and any("cut" in t for t in labels)

@@ -4,29 +4,39 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from ..style import CURVE_STYLE, palette
+
 if TYPE_CHECKING:
     from .map import SynthesisMap
 
-_STYLE: dict[str, dict[str, Any]] = {
-    "cut": {"color": "k", "ls": "-", "lw": 1.6},
-    "jump": {"color": "#d62728", "ls": "--", "lw": 1.8},
-    "degenerate": {"color": "#1f4e9c", "ls": ":", "lw": 2.2},
-}
-_PALETTE = ["#a6cee3", "#fdbf6f", "#b2df8a", "#fb9a99", "#cab2d6", "#ffff99", "#1f78b4",
-            "#33a02c", "#e31a1c", "#ff7f00", "#6a3d9a", "#b15928"]  # fmt: skip
+_DASH = {"solid": "-", "dash": "--", "dot": ":"}  # plotly dash names -> matplotlib
+
+
+def _curve_style(kind: str) -> dict[str, Any]:
+    colour, dash, width = CURVE_STYLE[kind]
+    return {"color": colour, "ls": _DASH[dash], "lw": 0.8 * width}
 
 
 def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bool = True) -> Any:
-    """Regions coloured by label (legend with word names), curves by kind, the goal marked."""
+    """Regions coloured by label (legend with word names), curves by kind, the goal marked.
+
+    The convention (goal at the origin with heading 0, start heading θ fixed) is stated by
+    the caller once per figure (:data:`ksynth.synthesis.CONVENTION`); axes are in the
+    units of the system's lengths (turning radii for the cars of radius 1).
+    """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(7, 6.5))
+    if ax is None:  # a figure of its own: state the convention once, above it
+        from .map import CONVENTION
+
+        fig, ax = plt.subplots(figsize=(7, 6.5))
+        fig.suptitle(CONVENTION, fontsize=9)
     order = sorted(range(len(m.tie_classes)), key=lambda j: -m.regions[j].area)
-    colour = {j: _PALETTE[n % len(_PALETTE)] for n, j in enumerate(order)}
+    colours = palette(len(order))  # never cycles: one colour per label
+    colour = {j: colours[n] for n, j in enumerate(order)}
     cmap = ListedColormap([colour[j] for j in range(len(m.tie_classes))])
     dx, dy = m.x[1] - m.x[0], m.y[1] - m.y[0]
     ext = (m.x[0] - dx / 2, m.x[-1] + dx / 2, m.y[0] - dy / 2, m.y[-1] + dy / 2)
@@ -39,7 +49,8 @@ def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bo
             continue  # measure-zero labels (rays sampled exactly) are drawn as curves
         handles.append(Patch(color=colour[j], label=r.name))
     if curves:
-        for kind, style in _STYLE.items():
+        for kind in CURVE_STYLE:
+            style = _curve_style(kind)
             drawn = False
             for c in m.curves:
                 if c.kind == kind and len(c.points) > 1:
@@ -57,11 +68,7 @@ def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bo
     ax.set_aspect("equal")
     ax.set_xlabel("start x")
     ax.set_ylabel("start y")
-    ax.set_title(
-        f"{m.system.name}: start heading θ = {m.theta:.4g} rad\n"
-        "goal at the origin with heading 0; start (x, y, θ) varies",
-        fontsize=10,
-    )
+    ax.set_title(f"{m.system.name}: start heading θ = {m.theta:.4g} rad", fontsize=10)
     if legend:
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
                   frameon=False)  # fmt: skip
