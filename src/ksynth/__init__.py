@@ -8,12 +8,26 @@ Conventions (references §0.1): a planar pose is ``(x, y, θ)`` with θ in radia
 put the goal at the origin with heading 0.
 """
 
-from . import dubins, errors, pmp, reeds_shepp, solve, systems
+import sys as _sys
+
+from . import (
+    dubins,
+    errors,
+    pmp,
+    reeds_shepp,
+    solve,
+    synthesis,
+    systems,
+)
 from .controls import Control, System
 from .geometry import se2, se3
 from .path import Path, PathBatch
 from .solve import shortest_path, shortest_paths
-from .synthesis import SynthesisMap, classify, seed_procedure, synthesis
+from .synthesis import SynthesisMap, classify, seed_procedure
+
+# ``import ksynth.se2`` as the README writes it: the modules live in ksynth.geometry
+_sys.modules[__name__ + ".se2"] = se2
+_sys.modules[__name__ + ".se3"] = se3
 
 __version__ = "0.1.0"
 

@@ -62,3 +62,18 @@ def test_plot_draws(m):
     assert "θ = " in ax.get_title()
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("jump" in t for t in labels) and any("cut" in t for t in labels)
+
+
+def test_one_name_one_thing():
+    # ksynth.synthesis is the subpackage and calls as the function; ksynth.se2 imports
+    import importlib
+
+    import ksynth
+
+    pkg = importlib.import_module("ksynth.synthesis")
+    assert ksynth.synthesis is pkg and callable(pkg)
+    assert ksynth.synthesis.atlas is not None and ksynth.synthesis.io.read is not None
+    m = ksynth.synthesis(ksynth.systems.dubins(), 0.5, resolution=7)
+    assert isinstance(m, ksynth.SynthesisMap)
+    assert importlib.import_module("ksynth.se2") is ksynth.se2
+    assert importlib.import_module("ksynth.se3") is ksynth.se3

@@ -2,8 +2,18 @@
 
 Goal at the origin with heading 0; the start heading θ is fixed and the start position
 varies (references §0.1, §5.1).
+
+The subpackage is itself callable: ``ksynth.synthesis(system, theta, ...)`` is
+:func:`ksynth.synthesis.synthesis`, so that one name does not mean two things (the
+function and the package of its parts: ``ksynth.synthesis.atlas``,
+``ksynth.synthesis.io`` ...).
 """
 
+import inspect as _inspect
+import sys as _sys
+import types as _types
+
+from . import io  # noqa: F401 - ksynth.synthesis.io.read by attribute
 from .atlas import Atlas, atlas
 from .classify import Classification, Side, classify
 from .curves import SwitchingCurve, trace_cut
@@ -40,3 +50,16 @@ __all__ = [
     "synthesis",
     "trace_cut",
 ]
+
+
+class _CallableModule(_types.ModuleType):
+    """This subpackage, callable as :func:`synthesis`."""
+
+    def __call__(self, *args, **kwargs):
+        return synthesis(*args, **kwargs)
+
+
+_self = _sys.modules[__name__]
+_self.__class__ = _CallableModule
+_self.__signature__ = _inspect.signature(synthesis)  # type: ignore[attr-defined]
+del _self
