@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(FsPath(__file__).resolve().parents[1] / "tests"))
 
-from ksynth import dubins, reeds_shepp, shortest_path, systems
+from ksynth import dubins, reeds_shepp, shortest_path, shortest_paths, systems
 from oracles import diff_drive as dd_oracle
 
 #: Lyu–Balkcom Java solver on this machine: median ms as shipped, and with tightened
@@ -101,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=1000, help="queries per system (default 1000)")
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--systems", nargs="+", default=["dubins", "rs", "dd", "omni"])
+    ap.add_argument("--cores", action="store_true", help="also time shortest_paths on all cores")
     args = ap.parse_args(argv)
     print(f"ksynth generic PMP search, {args.n} queries per system, goals within 10 radii")
     head = (
@@ -123,7 +124,31 @@ def main(argv: list[str] | None = None) -> int:
         "peer: Lyu & Balkcom Java solver, as shipped 27-46 % of answers not optimal; "
         "'correct' = optimal to 1e-8 vs the closed form / oracle (omni: reversal check)"
     )
+    if args.cores:
+        cores(args.n, args.seed)
     return 0
+
+
+def cores(n: int, seed: int) -> None:
+    """``shortest_paths`` on ``n`` diff-drive queries: one process against every core."""
+    import os
+
+    dd = systems.differential_drive()
+    goals = _goals(n, seed)
+    shortest_paths(dd, (0, 0, 0), goals[:4], workers=1)  # kernels loaded
+    t = time.perf_counter()
+    one = shortest_paths(dd, (0, 0, 0), goals, workers=1)
+    t1 = time.perf_counter() - t
+    k = os.cpu_count() or 1
+    t = time.perf_counter()
+    many = shortest_paths(dd, (0, 0, 0), goals, workers=k)
+    tk = time.perf_counter() - t
+    same = [p.length for p in one] == [p.length for p in many]
+    print(
+        f"shortest_paths, diff drive, {n} queries: 1 process {t1:.2f} s, {k} processes "
+        f"{tk:.2f} s = {t1 / tk:.2f}x (goal >= 1.8x on 2 cores); same answers: {same}; "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
 
 
 if __name__ == "__main__":

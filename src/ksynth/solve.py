@@ -84,6 +84,8 @@ certificate is necessary only (references §2.3).
 from __future__ import annotations
 
 import math
+import multiprocessing
+import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -433,6 +435,7 @@ def shortest_paths(
     *,
     method: str = "auto",
     max_length: float | None = None,
+    workers: int | None = None,
     **options: Any,
 ) -> list[Path]:
     """Shortest paths of one system for many queries.
@@ -445,6 +448,11 @@ def shortest_paths(
     goals : array_like, shape (N, 3)
     method, max_length, **options
         As :func:`shortest_path`.
+    workers : int, optional
+        Processes for the generic search (one query each at a time, in chunks). Default:
+        every core (``os.cpu_count()``) for ``N >= 64`` queries, else 1. The processes are
+        forked from this one (they inherit its compiled kernels), so where ``fork`` is not
+        available the search runs in this process. The answers are the same either way.
 
     Returns
     -------
@@ -454,7 +462,8 @@ def shortest_paths(
 
     Raises
     ------
-    As :func:`shortest_path`; ``ShapeError`` if the shapes do not match.
+    As :func:`shortest_path` (the first failing goal in order); ``ShapeError`` if the
+    shapes do not match; ``DomainError`` for ``workers < 1``.
     """
     system = _check_system(system)
     gl = _validate.finite(goals, "goals", (3,))
@@ -473,6 +482,32 @@ def shortest_paths(
         paths = _analytic_batch(system, cf, st, gl)
         if paths is not None:
             return paths
+    n = len(gl)
+    if workers is None:
+        workers = (os.cpu_count() or 1) if n >= _PARALLEL_MIN else 1
+    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise DomainError(f"workers must be a positive integer, got {workers!r}")
+    job = (system, max_length, options)
+    if workers > 1 and n > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        chunks = [(job, a, b) for a, b in zip(np.array_split(st, 4 * workers),
+                                              np.array_split(gl, 4 * workers), strict=True)]  # fmt: skip
+        ctx = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(min(workers, len(chunks)), mp_context=ctx) as pool:
+            return [p for part in pool.map(_search_chunk, chunks) for p in part]
+    return _search_chunk((job, st, gl))
+
+
+#: ``shortest_paths`` uses every core from this many generic-search queries on.
+_PARALLEL_MIN = 64
+
+
+def _search_chunk(
+    args: tuple[tuple[System, float | None, dict[str, Any]], Array, Array],
+) -> list[Path]:
+    """The generic search on a chunk of queries (in a worker process or in this one)."""
+    (system, max_length, options), st, gl = args
     return [
         shortest_path(system, s, g, method="pmp", max_length=max_length, **options)
         for s, g in zip(st, gl, strict=True)
