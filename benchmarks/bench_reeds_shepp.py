@@ -25,6 +25,7 @@ import time
 from collections.abc import Callable
 from typing import TypeVar
 
+import numba
 import numpy as np
 
 from ksynth import reeds_shepp as rs
@@ -109,7 +110,8 @@ def main() -> None:
         )
         rel = float(np.max(np.abs(d - ref) / np.maximum(ref, 1e-300)))
         print(
-            f"ratio OMPL / ksynth: {wall_o / wall_d:.1f}x (goal >= 4x); "
+            f"ratio OMPL / ksynth: {wall_o / wall_d:.1f}x (goal >= 10x; ksynth on "
+            f"{numba.get_num_threads()} numba threads, {os.cpu_count()} CPUs, OMPL on one); "
             f"max relative difference {rel:.1e}"
         )
 
