@@ -302,7 +302,7 @@ def _words(x, y, th, eps, ax):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _in_range(ax, nz, scale, best, r):  # pragma: no cover - compiled
+def _in_range(ax, nz, scale, r):  # pragma: no cover - compiled
     """Whether the query lies in the representable range (constants ``MAX_RATIO`` ...);
     False for NaN."""
     small = nz & ((scale < MIN_SCALE) | (scale * r < MIN_SIZE))
@@ -401,11 +401,11 @@ def batch_kernel(
             sg, ln, scale = _words(x, y, th, e, ax)
             if mode == DISTANCE:
                 best = _min6(ln)
-                ok = _in_range(ax, nz, scale, best, r)
+                ok = _in_range(ax, nz, scale, r)
                 nbad += np.int64(not ok)
                 length[b0 + j] = best * r if ok else NAN
             elif mode == ALL_WORDS:
-                ok = _in_range(ax, nz, scale, _min6(ln), r)
+                ok = _in_range(ax, nz, scale, r)
                 nbad += np.int64(not ok)
                 for w in range(6):
                     fin = ln[w] < INF
@@ -414,7 +414,7 @@ def batch_kernel(
                         res[6 + 3 * w + k, j] = (sg[3 * w + k] * r if fin else 0.0) if ok else NAN
             else:
                 best, bits, rep = _pick(ln)
-                ok = _in_range(ax, nz, scale, best, r)
+                ok = _in_range(ax, nz, scale, r)
                 nbad += np.int64(not ok)
                 res[0, j] = best * r if ok else NAN
                 a = _select(rep, sg[0], sg[3], sg[6], sg[9], sg[12], sg[15]) * r
@@ -453,7 +453,7 @@ def distance_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
     x, y, th, e, ax, nz = _local(x0, y0, t0, x1, y1, t1, r)
     _, ln, scale = _words(x, y, th, e, ax)
     best = _min6(ln)
-    return best * r if _in_range(ax, nz, scale, best, r) else NAN
+    return best * r if _in_range(ax, nz, scale, r) else NAN
 
 
 @njit(cache=True, error_model="numpy")
@@ -466,7 +466,7 @@ def shortest_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
     x, y, th, e, ax, nz = _local(x0, y0, t0, x1, y1, t1, r)
     sg, ln, scale = _words(x, y, th, e, ax)
     best, bits, rep = _pick(ln)
-    if not _in_range(ax, nz, scale, best, r):
+    if not _in_range(ax, nz, scale, r):
         return rep, NAN, NAN, NAN, NAN, bits
     return (
         rep,

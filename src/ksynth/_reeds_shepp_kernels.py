@@ -650,7 +650,7 @@ def _normalise(sx, sy, st, gx, gy, gt, r):
 
 
 @njit(cache=True, inline="always")
-def _in_range(x, y, p, ax, nz, best, r):
+def _in_range(x, y, p, ax, nz, r):
     """Whether the query lies in the representable range (False for NaN)."""
     scale = max(max(math.sqrt(x * x + y * y), ax), abs(p))
     if nz and (scale < MIN_SCALE or scale * r < MIN_SIZE):
@@ -687,7 +687,7 @@ def _distance_rows(start, goal, radius, out, lo, hi):
             start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
         )
         best = _solve(x, y, p, e, ax, lens, segs, True)
-        out[i] = r * best if _in_range(x, y, p, ax, nz, best, r) else NAN
+        out[i] = r * best if _in_range(x, y, p, ax, nz, r) else NAN
 
 
 @njit(cache=True)
@@ -701,7 +701,7 @@ def _shortest_rows(start, goal, radius, length, word, segments, ties, lo, hi):
         )
         best = _solve(x, y, p, e, ax, lens, segs, True)
         rep = _pick(lens, best, ties[i])
-        ok = _in_range(x, y, p, ax, nz, best, r)
+        ok = _in_range(x, y, p, ax, nz, r)
         length[i] = r * best if ok else NAN
         word[i] = rep
         for j in range(NSEG):
@@ -718,8 +718,8 @@ def _all_rows(start, goal, radius, lengths, segments, lo, hi):
             start[i, 0], start[i, 1], start[i, 2], goal[i, 0], goal[i, 1], goal[i, 2], r
         )
         segs[:, :] = 0.0
-        best = _solve(x, y, p, e, ax, lens, segs, False)
-        f = r if _in_range(x, y, p, ax, nz, best, r) else NAN
+        _solve(x, y, p, e, ax, lens, segs, False)
+        f = r if _in_range(x, y, p, ax, nz, r) else NAN
         for k in range(NWORDS):
             lengths[i, k] = f * lens[k]
             for j in range(NSEG):
@@ -784,7 +784,7 @@ def distance_scalar(sx, sy, st, gx, gy, gt, r):
     segs = np.empty((NWORDS, NSEG))
     x, y, p, e, ax, nz = _normalise(sx, sy, st, gx, gy, gt, r)
     best = _solve(x, y, p, e, ax, lens, segs, True)
-    return r * best if _in_range(x, y, p, ax, nz, best, r) else NAN
+    return r * best if _in_range(x, y, p, ax, nz, r) else NAN
 
 
 @njit(cache=True)
@@ -800,7 +800,7 @@ def shortest_scalar(sx, sy, st, gx, gy, gt, r):
     n_tied = 0
     for k in range(NWORDS):
         n_tied += ties[k]
-    if not _in_range(x, y, p, ax, nz, best, r):
+    if not _in_range(x, y, p, ax, nz, r):
         return rep, NAN, NAN, NAN, NAN, NAN, NAN, n_tied
     row = segs[rep]
     return rep, r * best, r * row[0], r * row[1], r * row[2], r * row[3], r * row[4], n_tied
