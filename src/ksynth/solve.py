@@ -52,7 +52,9 @@ written without their normalisation ``|k| = 1``. On each arc:
   sequence of them is extremal and the time is fixed by the total angle; solved in closed
   form for up to three segments (Reeds–Shepp C|C|C).
 
-Every root is a feasible path (verified) and its length lowers the time bound used by the
+Every root is a feasible path (verified: its endpoint reaches the goal to ``1e-11`` of the
+query's size before it may lower the time bound; a root that misses by up to ``1e-3`` is
+first polished by Newton on its word) and its length lowers the time bound used by the
 rest of the search. The candidates within ``1e-6`` of the best are polished by Newton's
 method on the square Lagrange system of their word (references §3.2: endpoint = goal and
 ``A(t) μ = 1``), checked against the exact maximum condition, and the shortest is
@@ -62,12 +64,17 @@ returned.
 Completeness. The search is complete up to: the time bound ``max_length`` (default: a
 bound that doubles until a path is found, lowered by every path found); the sampling step
 ``dpsi`` of each arc (default 0.1 rad) with ``maxdepth`` (3) halvings and exact location of
-word-structure changes; extremals of at most ``max_segments`` (12) segments; at most
+word-structure changes, plus geometric samples (ratio 0.3, down to ``2e-15`` rad) towards
+both ends of each arc and both sides of each singular multiplier, where far and
+near-straight goals put their roots; an integration horizon of 1.5 times the bound; extremals of at most ``max_segments`` (12) segments; at most
 ``max_events`` (4) singular encounters per extremal with at most one free singular arc;
 whirls of at most three segments and ``max_revolutions`` (3) extra turns. Strictly
 abnormal extremals (``H = 0``) are the ends of the arcs and are not searched on their own.
-Near-coincident poses (within about ``1e-6`` radii) are resolved to about ``1e-7``
-relative. See ``docs/generic_search.md``.
+Beyond about ``1e4`` radii the certificate and margin tolerances grow with the query's
+extent (``meta["certify_tol"]``). Near-coincident poses (within about ``1e-6`` radii) are
+resolved to about ``1e-7`` relative. Completeness still rests on the sampling: a root that
+dips through zero and back between two samples elsewhere can be missed. See
+``docs/generic_search.md`` for the guarantee and the measured figures.
 
 Structural cases are solved exactly: translations only (a 2-variable linear programme,
 references §4.5), rotations about a single body point (the goal must share it), and
