@@ -93,6 +93,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -458,8 +459,8 @@ def shortest_paths(
     workers : int, optional
         Processes for the generic search (one query each at a time, in chunks). Default:
         every core (``os.cpu_count()``) for ``N >= 64`` queries, else 1. The processes are
-        forked from this one (they inherit its compiled kernels), so where ``fork`` is not
-        available the search runs in this process. The answers are the same either way.
+        forked from this one (they inherit its compiled kernels), on Linux only; elsewhere
+        the search runs in this process. The answers are the same either way.
 
     Returns
     -------
@@ -495,7 +496,9 @@ def shortest_paths(
     elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise DomainError(f"workers must be a positive integer, got {workers!r}")
     job = (system, max_length, options)
-    if workers > 1 and n > 1 and "fork" in multiprocessing.get_all_start_methods():
+    # fork only on Linux: the workers inherit the compiled kernels (spawn would load them
+    # again); macOS's fork is unsafe with its system frameworks
+    if workers > 1 and n > 1 and sys.platform.startswith("linux"):
         from concurrent.futures import ProcessPoolExecutor
 
         chunks = [(job, a, b) for a, b in zip(np.array_split(st, 4 * workers),
