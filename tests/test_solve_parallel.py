@@ -25,8 +25,9 @@ def test_workers_give_the_same_paths_in_order():
 def test_workers_errors():
     dd = systems.differential_drive()
     for bad in (0, -1, 1.5, True):
-        with pytest.raises(DomainError, match="workers"):
-            ksynth.shortest_paths(dd, (0, 0, 0), np.ones((2, 3)), workers=bad)
+        for system in (dd, systems.dubins()):  # checked for closed forms too
+            with pytest.raises(DomainError, match="workers"):
+                ksynth.shortest_paths(system, (0, 0, 0), np.ones((2, 3)), workers=bad)
     # a failing goal raises in the caller, as one process would
     trans = ksynth.System([ksynth.Control.translation((1, 0), name="F"),
                            ksynth.Control.translation((0, 1), name="U")])  # fmt: skip

@@ -66,7 +66,8 @@ bound that doubles until a path is found, lowered by every path found); the samp
 ``dpsi`` of each arc (default 0.1 rad) with ``maxdepth`` (3) halvings and exact location of
 word-structure changes, plus geometric samples (ratio 0.3, down to ``2e-15`` rad) towards
 both ends of each arc and both sides of each singular multiplier, where far and
-near-straight goals put their roots; an integration horizon of 1.5 times the bound; extremals of at most ``max_segments`` (12) segments; at most
+near-straight goals put their roots; an integration horizon of 1.5 times the bound;
+extremals of at most ``max_segments`` (12) segments; at most
 ``max_events`` (4) singular encounters per extremal with at most one free singular arc;
 whirls of at most three segments and ``max_revolutions`` (3) extra turns. Strictly
 abnormal extremals (``H = 0``) are the ends of the arcs and are not searched on their own.
@@ -483,6 +484,10 @@ def shortest_paths(
     elif st.shape != gl.shape:
         raise ShapeError(f"start must have shape (3,) or {gl.shape}, got {st.shape}")
     method = _check_method(method)
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise DomainError(f"workers must be a positive integer, got {workers!r}")
     cf = _closed_form_cached(system) if method in ("auto", "analytic") else None
     if method == "analytic" and cf is None:
         return [shortest_path(system, st[0], gl[0], method="analytic")]
@@ -493,8 +498,6 @@ def shortest_paths(
     n = len(gl)
     if workers is None:
         workers = (os.cpu_count() or 1) if n >= _PARALLEL_MIN else 1
-    elif isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise DomainError(f"workers must be a positive integer, got {workers!r}")
     job = (system, max_length, options)
     # fork only on Linux: the workers inherit the compiled kernels (spawn would load them
     # again); macOS's fork is unsafe with its system frameworks
