@@ -102,3 +102,20 @@ def parse_json(text: str, path: str | os.PathLike[str], what: str) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise FileFormatError(f"{what} {str(path)!r} is not valid JSON: {exc}") from None
+
+
+def writable_path(path: str | os.PathLike[str], what: str, *, store: bool = False) -> Path:
+    """``path`` as a :class:`~pathlib.Path` whose folder exists and is writable, checked
+    before any work; a :class:`~ksynth.errors.FileFormatError` naming ``what`` otherwise.
+
+    A file target must not be a folder; a ``store`` (a zarr directory) may be one.
+    """
+    p = Path(path)
+    if p.is_dir() and not store:
+        raise FileFormatError(f"{what} {str(p)!r} is a directory; give a file name")
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileFormatError(f"{what} {str(p)!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise FileFormatError(f"{what} {str(p)!r}: folder {str(folder)!r} is not writable")
+    return p

@@ -43,24 +43,11 @@ def _fmt(v: float) -> str:
 
 
 def _writable(path: str | None, option: str, *, store: bool = False) -> None:
-    """Check, before any work, that ``path`` can be written: its folder exists and is writable.
+    """Check, before any work, that the output ``path`` of ``option`` can be written."""
+    from ._validate import writable_path
 
-    A file target must not be a folder; a ``store`` (a zarr directory) may be one.
-    """
-    from .errors import FileFormatError
-
-    if path is None:
-        return
-    p = FsPath(path)
-    if p.is_dir() and not store:
-        raise FileFormatError(f"{option} {path!r} is a directory; give a file name")
-    folder = p.parent if str(p.parent) else FsPath(".")
-    if not folder.is_dir():
-        raise FileFormatError(f"{option} {path!r}: folder {str(folder)!r} does not exist")
-    import os
-
-    if not os.access(folder, os.W_OK):
-        raise FileFormatError(f"{option} {path!r}: folder {str(folder)!r} is not writable")
+    if path is not None:
+        writable_path(path, option, store=store)
 
 
 def _cmd_systems(args: argparse.Namespace) -> int:

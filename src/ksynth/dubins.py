@@ -71,6 +71,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import systems
 from ._closed_form import (
+    INTERPOLATE_DOC,
     OutOfRangeError,
     ShortestPaths,
     check_batch,
@@ -314,41 +315,10 @@ def shortest(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Shor
 
 
 def interpolate(start: ArrayLike, goal: ArrayLike, t: ArrayLike, radius: ArrayLike = 1.0) -> Array:
-    """Poses at fractions ``t`` of the shortest Dubins paths (OMPL's ``interpolate``).
-
-    Parameters
-    ----------
-    start, goal : array_like, shape (..., 3)
-        Poses ``(x, y, θ)``.
-    t : array_like, shape broadcastable with ``(...)``
-        Fractions in ``[0, 1]`` of each path's length: 0 is the start, 1 the goal.
-    radius : float or array_like, shape (...)
-        Turning radius ρ > 0.
-
-    Returns
-    -------
-    ndarray, shape (broadcast of ``(...)`` and ``t.shape``) + (3,)
-        The exact poses (the flow of each segment's constant twist, not a polyline), on
-        the representative optimal word of :func:`shortest`. The path is computed once
-        per query, however many fractions ``t`` broadcast against it: for ``M`` fractions
-        of ``N`` queries pass ``start[:, None]``, ``goal[:, None]`` (or a goal shared by
-        all) and ``t`` of shape ``(M,)``, for a result of shape ``(N, M, 3)``.
-
-    Raises
-    ------
-    ShapeError, NonFiniteError, NonPositiveError, OutOfRangeError
-        As :func:`shortest`; ``DomainError`` for ``t`` outside ``[0, 1]``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from ksynth import dubins
-    >>> dubins.interpolate((0, 0, 0), (4, 0, 0), 0.25)      # a straight line
-    array([1., 0., 0.])
-    >>> dubins.interpolate(np.zeros((2, 1, 3)), [[[0, 2, np.pi]], [[3, 0, 0]]], [0, 0.5, 1]).shape
-    (2, 3, 3)
-    """
     return shortest(start, goal, radius).interpolate(t)
+
+
+interpolate.__doc__ = INTERPOLATE_DOC.format(car="Dubins", module="dubins")
 
 
 def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Path:

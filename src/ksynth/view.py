@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._validate import writable_path
 from .errors import ControlSetError, DomainError, FileFormatError, ShapeError
 from .style import CURVE_STYLE, SAFE_PALETTE, palette
 from .synthesis.map import SynthesisMap
@@ -86,18 +87,22 @@ def _maps(maps: Any) -> list[SynthesisMap]:
     return ms
 
 
+#: Layout shared by both axes of a slice: a framed plot without grid, ticks outside.
+_AXIS: dict[str, Any] = {
+    "constrain": "domain",
+    "showgrid": False,
+    "zeroline": False,
+    "ticks": "outside",
+    "mirror": True,
+    "showline": True,
+    "linecolor": "#333",
+}
+
+
 def _out_path(path: Any) -> FsPath:
     if not isinstance(path, str | os.PathLike) or not str(path):
         raise FileFormatError(f"path must be a file name (str or os.PathLike), got {path!r}")
-    p = FsPath(path)
-    if p.is_dir():
-        raise FileFormatError(f"path {str(p)!r} is a directory; give a file name")
-    folder = p.parent if str(p.parent) else FsPath(".")
-    if not folder.is_dir():
-        raise FileFormatError(f"path {str(p)!r}: folder {str(folder)!r} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise FileFormatError(f"path {str(p)!r}: folder {str(folder)!r} is not writable")
-    return p
+    return writable_path(path, "path")
 
 
 def _plotly() -> Any:
@@ -393,29 +398,13 @@ def _build(ms: list[SynthesisMap], interactive: bool) -> tuple[Any, dict[str, An
         "height": 860 if len(ms) > 1 else 790,
         "margin": {"l": 70, "r": 20, "t": 90, "b": 150 if len(ms) > 1 else 60},
         "plot_bgcolor": "white",
-        "xaxis": {
-            "title": {"text": "start x"},
-            "range": [x0, x1],
-            "constrain": "domain",
-            "showgrid": False,
-            "zeroline": False,
-            "ticks": "outside",
-            "mirror": True,
-            "showline": True,
-            "linecolor": "#333",
-        },
+        "xaxis": {**_AXIS, "title": {"text": "start x"}, "range": [x0, x1]},
         "yaxis": {
+            **_AXIS,
             "title": {"text": "start y"},
             "range": [y0, y1],
             "scaleanchor": "x",
             "scaleratio": 1,
-            "constrain": "domain",
-            "showgrid": False,
-            "zeroline": False,
-            "ticks": "outside",
-            "mirror": True,
-            "showline": True,
-            "linecolor": "#333",
         },
         "legend": {
             "x": 1.02,
