@@ -29,7 +29,7 @@ def same(a, b):
 
 def test_xarray_round_trip(m):
     ds = m.to_xarray()
-    assert ds["length"].dims == ("y", "x")
+    assert ds["length"].dims == ("theta", "y", "x") and ds.sizes["theta"] == 1
     assert "goal at the origin" in ds.attrs["convention"]
     same(m, from_xarray(ds))
 
