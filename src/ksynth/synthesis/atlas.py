@@ -1,21 +1,50 @@
-"""Labels and lengths over a whole ``(θ, y, x)`` grid of starts: many slices at once.
+"""Atlases: the synthesis over a whole ``(θ, y, x)`` grid of starts, on dask, stored as zarr.
 
-Goal at the origin with heading 0 (references §0.1). Each node gets the optimal length,
-the representative optimal word and its tie set, from the exact closed forms in one
-compiled batch (no per-slice curve location; use :func:`ksynth.synthesis.synthesis` for one
-slice's regions and curves).
+Goal at the origin with heading 0 (references §0.1). Names:
+
+* :func:`atlas` (also ``ksynth.atlas``) — any planar system, computed chunk by chunk on a
+  dask.distributed cluster, an ``xarray.Dataset`` in the layout of
+  :mod:`ksynth.synthesis.io`; with ``store=`` written to a zarr store as it goes and
+  resumable. This module, ``ksynth.synthesis.atlas``, is callable as that function.
+* :func:`open_atlas` — a stored atlas, opened lazily (dask-backed).
+* :func:`closed_form_atlas` → :class:`Atlas` — the earlier in-memory path for the closed
+  forms only (one process, numpy arrays, no multipliers): the quickest for small grids.
+
+Chunks. A chunk is a block of ``(cθ, cy, cx)`` nodes and is the unit of work, of storage
+(every variable's zarr chunk is the block) and of resumption. Closed forms (Dubins,
+Reeds–Shepp up to frame, radius and speed) are computed in compiled batches per block with
+the very functions :func:`~ksynth.synthesis.synthesis` uses, so each node equals the
+slice's map bit for bit. Other systems are solved by continuation
+(:func:`~ksynth.synthesis.continuation.continuation_labels`, as ``synthesis`` does), one
+whole slice per block: continuation needs the slice's neighbours, so ``cy``/``cx`` must
+cover the grid; slices are not seeded from each other.
+
+Resumption: see :mod:`ksynth.synthesis._atlas_store` (a marker per complete block, written
+after its data and linked into place atomically). Running the same call (same system,
+θ, extent, resolution, chunks and ksynth version) on the same store computes only the
+blocks without a marker; a store of another request is refused.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path as FsPath
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from ..controls import System
+from ..errors import ControlSetError, DimensionMismatchError, DomainError, ShapeError
+from . import _atlas_store as _st
 from .map import (
     BASE_BYTES,
     CONVENTION,
@@ -24,12 +53,27 @@ from .map import (
     _check_memory,
     _grid,
     _resolution,
+    _theta,
 )
 from .oracle import ClosedForm
 
 Array = NDArray[np.float64]
 
-__all__ = ["Atlas", "atlas"]
+__all__ = ["Atlas", "AtlasInterruptedError", "atlas", "closed_form_atlas", "open_atlas"]
+
+#: Default number of nodes per chunk for the closed forms (about 0.15–0.3 s of work for
+#: Dubins on one core; dask needs >= ~0.1 s per task to be worth scheduling).
+CHUNK_NODES = 1 << 18
+#: Bytes per node of an atlas held in memory (``store=None``) besides ``W`` bytes of
+#: ``tied`` and 8 per segment slot: six float64 variables, int16 word, int8 status.
+ATLAS_BYTES_PER_NODE = 6 * 8 + 2 + 1
+
+
+class AtlasInterruptedError(RuntimeError):
+    """The cluster went away before every chunk was computed; run the same call again."""
+
+
+# -- the in-memory closed-form path ------------------------------------------------------
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,7 +91,8 @@ class Atlas:
         Representative optimal word (index into ``words``).
     length : ndarray, shape (nθ, ny, nx)
     ties : ndarray of bool, shape (nθ, ny, nx, W)
-        Which words reach the optimum within the closed form's tie tolerance.
+        Which words reach the optimum within the closed form's own tie tolerance (the
+        closed-form module's, not the synthesis map's: see :func:`atlas` for the latter).
     """
 
     system: System
@@ -70,7 +115,7 @@ class Atlas:
         )
 
 
-def atlas(
+def closed_form_atlas(
     system: System,
     theta: ArrayLike,
     *,
@@ -78,14 +123,14 @@ def atlas(
     resolution: int | Sequence[int] = 101,
     max_memory: float = DEFAULT_MAX_MEMORY,
 ) -> Atlas:
-    """Exact optimal words and lengths for every start of a ``(θ, y, x)`` grid.
+    """Exact optimal words and lengths for every start of a ``(θ, y, x)`` grid, in memory.
 
     Parameters
     ----------
     system : System
         Up to scale the Dubins or Reeds–Shepp car.
     theta : array_like, shape (nθ,)
-        Start headings of the slices.
+        Start headings of the slices (radians).
     extent : (xmin, xmax, ymin, ymax)
     resolution : int or (nx, ny)
         Grid nodes per axis (ints >= 2).
@@ -113,15 +158,16 @@ def atlas(
     --------
     >>> import numpy as np
     >>> from ksynth import systems
-    >>> from ksynth.synthesis import atlas
-    >>> a = atlas(systems.dubins(), np.linspace(-np.pi, np.pi, 8, endpoint=False), resolution=21)
+    >>> from ksynth.synthesis.atlas import closed_form_atlas
+    >>> a = closed_form_atlas(systems.dubins(), np.linspace(-np.pi, np.pi, 8, endpoint=False),
+    ...                       resolution=21)
     >>> a.length.shape, a.words[a.word[4, 10, 0]]      # θ = 0, start (-4, 0): straight ahead
     ((8, 21, 21), 'LSL')
     """
     th = _validate.finite(theta, "theta")
     th = np.atleast_1d(th)
     if th.ndim != 1:
-        raise _validate.ShapeError(f"theta must be 1-D, got shape {th.shape}")
+        raise ShapeError(f"theta must be 1-D, got shape {th.shape}")
     oracle = ClosedForm.for_system(system)
     nx, ny = _resolution(resolution)
     cells = len(th) * nx * ny
@@ -131,3 +177,443 @@ def atlas(
     tt, yy, xx = np.meshgrid(th, y, x, indexing="ij")
     sp = oracle.module.shortest(np.stack([xx, yy, tt], axis=-1), np.zeros(3), oracle.radius)
     return Atlas(system, th, y, x, oracle.words, sp.word, sp.length, sp.ties)
+
+
+# -- the chunked atlas on dask -----------------------------------------------------------
+
+
+def _chunks(chunks: Any, shape: tuple[int, int, int], closed: bool) -> tuple[int, int, int]:
+    """``(cθ, cy, cx)`` from None, an int (slices per chunk), a triple or a dict."""
+    nt, ny, nx = shape
+    if chunks is None:
+        if not closed:
+            return (1, ny, nx)
+        cy, cx = min(ny, 256), min(nx, 256)
+        return (max(1, min(nt, CHUNK_NODES // (cy * cx))), cy, cx)
+    if isinstance(chunks, dict):
+        unknown = set(chunks) - {"theta", "y", "x"}
+        if unknown:
+            raise DomainError(f"chunks keys must be theta, y, x; got {sorted(unknown)}")
+        dflt = _chunks(None, shape, closed)
+        chunks = (chunks.get("theta", dflt[0]), chunks.get("y", dflt[1]), chunks.get("x", dflt[2]))
+    elif isinstance(chunks, int | np.integer) and not isinstance(chunks, bool):
+        chunks = (
+            (int(chunks), ny, nx)
+            if not closed
+            else (int(chunks), *_chunks(None, shape, closed)[1:])
+        )
+    if not isinstance(chunks, tuple | list) or len(chunks) != 3:
+        raise ShapeError(f"chunks must be an int, (cθ, cy, cx) or a dict, got {chunks!r}")
+    out = []
+    for c, n, name in zip(chunks, shape, ("theta", "y", "x"), strict=True):
+        if isinstance(c, bool) or not isinstance(c, int | np.integer) or c < 1:
+            raise DomainError(f"chunks along {name} must be a positive int, got {c!r}")
+        out.append(min(int(c), n))
+    if not closed and (out[1] < ny or out[2] < nx):
+        raise DomainError(
+            "a system solved by continuation is chunked by whole slices (continuation needs "
+            f"each node's neighbours): chunks along y and x must cover the grid {(ny, nx)}, "
+            f"got {tuple(out)}"
+        )
+    return out[0], out[1], out[2]
+
+
+def _plan(
+    system: System, theta: ArrayLike, extent: Sequence[float], resolution: Any, chunks: Any
+) -> _st.Plan:
+    if not isinstance(system, System) or system.dim != 2:
+        raise DimensionMismatchError(
+            f"an atlas maps orientation slices of planar systems; got {getattr(system, 'name', system)!r}"
+        )
+    th = np.atleast_1d(_validate.finite(theta, "theta"))
+    if th.ndim != 1:
+        raise ShapeError(f"theta must be one heading or a 1-D array of them, got shape {th.shape}")
+    th = np.array([_theta(t) for t in th.tolist()])
+    if len(np.unique(th)) != len(th):
+        raise DomainError("theta must not repeat a heading")
+    x, y = _grid(extent, resolution)
+    try:
+        words: tuple[str, ...] | None = ClosedForm.for_system(system).words
+    except ControlSetError:
+        words = None
+    shape = (len(th), len(y), len(x))
+    ch = _chunks(chunks, shape, words is not None)
+    slots = _st.CONTINUATION_SLOTS
+    if words is not None:
+        slots = max(len(letters) for letters in ClosedForm.for_system(system).letters)
+    return _st.Plan(system, th, y, x, ch, words, slots)
+
+
+def _request(plan: _st.Plan) -> dict[str, Any]:
+    """What a store must have been asked for to be resumed by this call."""
+    from .. import __version__
+
+    return {
+        "system": plan.system.to_dict(),
+        "theta": [float.hex(t) for t in plan.theta.tolist()],
+        "x": [float.hex(float(plan.x[0])), float.hex(float(plan.x[-1])), len(plan.x)],
+        "y": [float.hex(float(plan.y[0])), float.hex(float(plan.y[-1])), len(plan.y)],
+        "chunks": list(plan.chunks),
+        "closed_form": plan.closed,
+        "ksynth": __version__,
+    }
+
+
+def _template(plan: _st.Plan, words: Sequence[str] | None) -> Any:
+    """The dataset of a store (lazy zeros), with every coordinate and attribute."""
+    import dask.array as da
+    import xarray as xr
+
+    from . import io
+
+    shape, ch = plan.shape, plan.chunks
+    va = io.variable_attrs(list(words or ()))
+    ca = io.coordinate_attrs()
+    d3 = ("theta", "y", "x")
+    data: dict[str, Any] = {}
+    for name, dt in _st.CELL_VARS.items():
+        data[name] = (d3, da.zeros(shape, chunks=ch, dtype=dt), va[name])
+    data["segments"] = (
+        (*d3, "slot"),
+        da.zeros((*shape, plan.slots), chunks=(*ch, plan.slots)),
+        va["segments"],
+    )
+    coords: dict[str, Any] = {
+        "theta": ("theta", plan.theta, ca["theta"]),
+        "y": ("y", plan.y, ca["y"]),
+        "x": ("x", plan.x, ca["x"]),
+        "slot": ("slot", np.arange(plan.slots), ca["slot"]),
+    }
+    if words is not None:
+        w = len(words)
+        data["optimal_word"] = (d3, da.zeros(shape, chunks=ch, dtype=np.int16), va["optimal_word"])
+        data["tied"] = ((*d3, "word"), da.zeros((*shape, w), chunks=(*ch, w), dtype=bool),
+                        va["tied"])  # fmt: skip
+        coords["word"] = ("word", np.array(list(words), dtype=str), ca["word"])
+    attrs = io.global_attrs(plan.system, closed_form=plan.closed)
+    attrs["history"] = f"ksynth.atlas, chunks (theta, y, x) = {plan.chunks}"
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _encoding(ds: Any) -> dict[str, dict[str, Any]]:
+    # no fill value on ints and bools (-1 is a meaning of optimal_word, not missing data)
+    return {k: {"_FillValue": None} for k, v in ds.data_vars.items() if v.dtype.kind in "iub"}
+
+
+def _prepare(store: FsPath, plan: _st.Plan) -> None:
+    """Create the store's layout, or check that it holds this very request."""
+    meta = _st.meta_dir(store)
+    req = _request(plan)
+    layout = meta / "layout.json"
+    if layout.exists():
+        have = json.loads(layout.read_text())
+        if have != req:
+            diff = sorted(k for k in req if have.get(k) != req[k])
+            raise DomainError(
+                f"store {str(store)!r} holds another atlas (different {', '.join(diff)}); "
+                "give another store, or delete this one to start again"
+            )
+        return
+    if store.exists() and any(store.iterdir()) and not meta.is_dir():
+        raise DomainError(f"store {str(store)!r} exists and is not a ksynth atlas store")
+    ds = _template(plan, plan.words)
+    ds.to_zarr(store, mode="w", compute=False, zarr_format=2, consolidated=True,
+               encoding=_encoding(ds))  # fmt: skip
+    (meta / "done").mkdir(parents=True, exist_ok=True)
+    tmp = meta / "layout.json.tmp"
+    tmp.write_text(json.dumps(req))
+    os.replace(tmp, layout)  # the layout is complete: blocks may now be marked
+
+
+def _finalize(store: FsPath, plan: _st.Plan) -> None:
+    """Continuation stores: the word table, ``optimal_word`` and ``tied`` once all is solved."""
+    import zarr
+
+    final = _st.meta_dir(store) / "final"
+    if plan.closed or final.exists():
+        return
+    blocks = plan.blocks()
+    words = tuple(sorted({w for b in blocks for w in _st.block_words(store, b)["words"]}))
+    full = _template(plan, words)
+    extra = full[["optimal_word", "tied"]]
+    extra.to_zarr(store, mode="a", compute=False, zarr_format=2, consolidated=False,
+                  encoding=_encoding(extra))  # fmt: skip
+    g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
+    for b in blocks:
+        staged = _st.block_words(store, b)
+        word, tied = _st.remap_words(staged["words"], staged["word"], staged["tied"], words)
+        reg = plan.region(b)
+        _st.put(g, "optimal_word", reg, word)
+        _st.put(g, "tied", reg, tied)
+    zarr.consolidate_metadata(str(store), zarr_format=2)
+    final.write_text("complete\n")
+
+
+class _Progress:
+    """``atlas: 12/128 chunks (9%), 3.1 s, ETA 20 s`` on stderr; the count only grows."""
+
+    def __init__(self, total: int, done: int, enabled: bool, label: str):
+        self.total, self.done, self.start_done = total, done, done
+        self.enabled, self.label = enabled, label
+        self.t0 = time.perf_counter()
+        self.last = -math.inf
+        self.tty = sys.stderr.isatty()
+        self.show(force=True)
+
+    def step(self) -> None:
+        self.done += 1
+        self.show(force=self.done == self.total)
+
+    def show(self, force: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self.last < (0.2 if self.tty else 2.0):
+            return
+        self.last = now
+        el = now - self.t0
+        ran = self.done - self.start_done
+        left = self.total - self.done
+        eta = f"ETA {el / ran * left:.0f} s" if ran and left else ("done" if not left else "ETA ?")
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * int(24 * frac)
+        msg = (f"{self.label}: [{bar:<24}] {self.done}/{self.total} chunks ({frac:4.0%}), "
+               f"{el:.1f} s, {eta}")  # fmt: skip
+        if self.tty:
+            print("\r" + msg, end="\n" if not left else "", file=sys.stderr, flush=True)
+        else:
+            print(msg, file=sys.stderr, flush=True)
+
+
+@contextmanager
+def _client(client: Any, workers: int | None) -> Iterator[Any]:
+    """The given client, a client of the scheduler at an address, or a new LocalCluster."""
+    from distributed import Client
+
+    if client is not None and not isinstance(client, str):
+        yield client
+        return
+    if isinstance(client, str):
+        c = Client(client)
+        try:
+            yield c
+        finally:
+            c.close()
+        return
+    from distributed import LocalCluster
+
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None)  # fmt: skip
+    c = Client(cluster)
+    try:
+        yield c
+    finally:
+        c.close()
+        cluster.close()
+
+
+def _run(client: Any, fn: Any, args: list[tuple[Any, ...]], progress: _Progress) -> Iterator[Any]:
+    """Submit ``fn(*a)`` for each ``a``; yield the results as they complete."""
+    from distributed import as_completed
+
+    futures = [client.submit(fn, *a, pure=False) for a in args]
+    try:
+        for f in as_completed(futures):
+            out = f.result()
+            progress.step()
+            yield out
+    except Exception as exc:
+        from distributed.client import FutureCancelledError
+
+        lost = (FutureCancelledError, OSError, TimeoutError)
+        if (
+            isinstance(exc, lost)
+            or "cancel" in type(exc).__name__.lower()
+            or client.status != "running"
+        ):
+            raise AtlasInterruptedError(
+                f"the dask cluster went away after {progress.done} of {progress.total} "
+                f"chunks: {type(exc).__name__}: {exc}"
+            ) from exc
+        raise
+    finally:
+        for f in futures:
+            f.release()
+
+
+def atlas(
+    system: System,
+    theta: ArrayLike,
+    *,
+    extent: Sequence[float] = (-4.0, 4.0, -4.0, 4.0),
+    resolution: int | Sequence[int] = 101,
+    chunks: int | Sequence[int] | dict[str, int] | None = None,
+    client: Any = None,
+    store: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+    workers: int | None = None,
+    max_memory: float = DEFAULT_MAX_MEMORY,
+) -> Any:
+    """The synthesis of ``system`` over a ``(θ, y, x)`` grid of starts, as an xarray Dataset.
+
+    Goal at the origin with heading 0; the start ``(x, y, θ)`` varies (references §0.1).
+    Every node gets the optimal length, the representative word, its tie set and the
+    multipliers ``(k1, k2, c)``, exactly as :func:`~ksynth.synthesis.synthesis` gives them
+    on each slice (see the module docstring); the layout is that of
+    :mod:`ksynth.synthesis.io`.
+
+    Parameters
+    ----------
+    system : System
+        Any planar system: closed forms (Dubins, Reeds–Shepp up to frame, radius, speed)
+        are computed directly, others by continuation one slice per chunk.
+    theta : array_like, shape (nθ,)
+        Start headings of the slices (radians, distinct).
+    extent : (xmin, xmax, ymin, ymax)
+    resolution : int or (nx, ny)
+        Grid nodes per axis (ints >= 2).
+    chunks : int, (cθ, cy, cx) or dict, optional
+        Nodes per chunk (an int: slices per chunk). Default: closed forms ``(cθ, 256, 256)``
+        with about :data:`CHUNK_NODES` nodes a chunk; continuation ``(1, ny, nx)``.
+    client : distributed.Client or str, optional
+        The cluster to compute on (a client, or a scheduler address ``"tcp://HOST:PORT"``;
+        its workers must import ksynth and reach ``store``). Default: a
+        ``LocalCluster`` of ``workers`` processes on this machine, closed on return.
+    store : path, optional
+        A zarr store (directory) to write chunk by chunk; running the same call again on
+        it resumes (only chunks without a completion marker are computed). The return
+        value is then the store opened lazily. Without a store the atlas is gathered into
+        memory (guarded by ``max_memory``) and returned as dask-backed arrays.
+    progress : bool
+        Report progress on stderr: chunks done of all, elapsed time and an ETA; the count
+        only grows (a resumed run starts at the chunks already stored).
+    workers : int, optional
+        Worker processes of the default LocalCluster (default: the CPU count).
+    max_memory : float
+        Limit (bytes) on an in-memory atlas (``store=None``): ``51 + W + 8 K`` bytes per
+        node (``W`` words, ``K`` segment slots; ``W`` taken as 64 by continuation).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dask-backed, on ``(theta, y, x)`` (and ``word``, ``slot``).
+
+    Raises
+    ------
+    DimensionMismatchError
+        If ``system`` is not planar.
+    NonFiniteError, ShapeError, DomainError
+        For bad ``theta``, ``extent``, ``resolution`` or ``chunks``, or a store that holds
+        another atlas.
+    SynthesisTooLargeError
+        If an in-memory atlas would exceed ``max_memory``.
+    AtlasInterruptedError
+        If the cluster goes away (the stored chunks are kept: run the call again).
+
+    Examples
+    --------
+    >>> import numpy as np, ksynth
+    >>> ds = ksynth.atlas(ksynth.systems.dubins(), [0.0, 1.0], resolution=21,
+    ...                   workers=1, progress=False)
+    >>> ds["length"].dims, str(ds["word"][int(ds["optimal_word"][0, 10, 0])].values)
+    (('theta', 'y', 'x'), 'LSL')
+    """
+    plan = _plan(system, theta, extent, resolution, chunks)
+    blocks = plan.blocks()
+    label = f"atlas {system.name}"
+    if store is None:
+        w = len(plan.words) if plan.words is not None else 64
+        nodes = int(np.prod(plan.shape))
+        need = nodes * (ATLAS_BYTES_PER_NODE + w + 8 * plan.slots) + BASE_BYTES
+        _check_memory(need, nodes, system, resolution, max_memory, f" × {len(plan.theta)} slices")
+        with _client(client, workers) as c:
+            bar = _Progress(len(blocks), 0, progress, label)
+            results = list(_run(c, _st.compute_block, [(plan, b) for b in blocks], bar))
+        return _assemble(plan, blocks, results)
+    path = FsPath(store)
+    _prepare(path, plan)
+    have = _st.done_blocks(path)
+    todo = [b for b in blocks if _st.block_id(b) not in have]
+    if todo:
+        with _client(client, workers) as c:
+            bar = _Progress(len(blocks), len(blocks) - len(todo), progress, label)
+            for _ in _run(c, _st.run_block, [(str(path), plan, b) for b in todo], bar):
+                pass
+    _finalize(path, plan)
+    return open_atlas(path)
+
+
+def _assemble(plan: _st.Plan, blocks: list[tuple[int, int, int]], results: list[Any]) -> Any:
+    """The in-memory atlas from the blocks' arrays (any order)."""
+    by_id = {tuple(r["block"]): r for r in results}
+    words = plan.words
+    if words is None:
+        words = tuple(sorted({w for r in results for w in r["words"]}))
+    ds = _template(plan, words)
+    arrays = {k: np.empty(v.shape, v.dtype) for k, v in ds.data_vars.items()}
+    for b in blocks:
+        r = by_id[b]
+        reg = plan.region(b)
+        word, tied = r["word"], r["tied"]
+        if plan.words is None:
+            word, tied = _st.remap_words(r["words"], word, tied, words)
+        for k in _st.CELL_VARS:
+            arrays[k][reg] = r[k]
+        arrays["segments"][reg] = r["segments"]
+        arrays["optimal_word"][reg] = word
+        arrays["tied"][reg] = tied
+    out = ds.copy(data={k: arrays[k] for k in ds.data_vars})
+    return out.chunk(dict(zip(("theta", "y", "x"), plan.chunks, strict=True)))
+
+
+def open_atlas(store: str | os.PathLike[str], *, partial: bool = False) -> Any:
+    """A stored atlas as a lazy, dask-backed ``xarray.Dataset``.
+
+    Parameters
+    ----------
+    store : path
+        A zarr store written by :func:`atlas` (or by ``SynthesisMap.to_zarr``).
+    partial : bool
+        Open an unfinished store too (its missing chunks read as zeros / NaN).
+
+    Raises
+    ------
+    DomainError
+        If the store is unfinished (and not ``partial``): run :func:`atlas` again on it.
+    """
+    import xarray as xr
+
+    path = FsPath(store)
+    meta = _st.meta_dir(path)
+    if (meta / "layout.json").exists() and not partial:
+        req = json.loads((meta / "layout.json").read_text())
+        n = math.prod(math.ceil(a / b) for a, b in zip(
+            (len(req["theta"]), req["y"][2], req["x"][2]), req["chunks"], strict=True))  # fmt: skip
+        got = len(_st.done_blocks(path))
+        if got < n:
+            raise DomainError(
+                f"atlas store {str(path)!r} is unfinished ({got} of {n} chunks): run the same "
+                "ksynth.atlas call (or `ksynth atlas` command) again to complete it"
+            )
+        if not req["closed_form"] and not (meta / "final").exists():
+            raise DomainError(f"atlas store {str(path)!r} is not finalized: run atlas again")
+    return xr.open_zarr(path, consolidated=(path / ".zmetadata").exists())
+
+
+class _CallableModule(type(sys)):  # type: ignore[misc]
+    """This module, callable as :func:`atlas` (as ``ksynth.synthesis`` calls as synthesis)."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return atlas(*args, **kwargs)
+
+
+def _callable_module() -> None:
+    import inspect
+
+    me = sys.modules[__name__]
+    me.__class__ = _CallableModule
+    me.__signature__ = inspect.signature(atlas)  # type: ignore[attr-defined]
+
+
+_callable_module()

@@ -72,10 +72,18 @@ def coordinate_attrs() -> dict[str, dict[str, Any]]:
     """CF attributes of the coordinates ``theta``, ``y``, ``x``, ``word``, ``slot``."""
     return {
         "theta": {"long_name": "start heading (goal heading 0)", "units": "rad"},
-        "y": {"long_name": "start position y (goal at the origin)", "units": _LENGTH_UNITS,
-              "axis": "Y", "comment": "length units of the system"},  # fmt: skip
-        "x": {"long_name": "start position x (goal at the origin)", "units": _LENGTH_UNITS,
-              "axis": "X", "comment": "length units of the system"},  # fmt: skip
+        "y": {
+            "long_name": "start position y (goal at the origin)",
+            "units": _LENGTH_UNITS,
+            "axis": "Y",
+            "comment": "length units of the system",
+        },
+        "x": {
+            "long_name": "start position x (goal at the origin)",
+            "units": _LENGTH_UNITS,
+            "axis": "X",
+            "comment": "length units of the system",
+        },
         "word": {"long_name": "control word (sequence of constant controls)"},
         "slot": {"long_name": "segment slot of the representative word"},
     }
@@ -85,15 +93,20 @@ def variable_attrs(words: Sequence[str]) -> dict[str, dict[str, Any]]:
     """CF attributes of the cell variables for the word table ``words``."""
     unit = {"units": _LENGTH_UNITS}
     return {
-        "length": {"long_name": "optimal time from the start to the goal", **unit,
-                   "comment": "time = length at unit speed; inf where no shortest path"},  # fmt: skip
+        "length": {
+            "long_name": "optimal time from the start to the goal",
+            **unit,
+            "comment": "time = length at unit speed; inf where no shortest path",
+        },
         "optimal_word": {
             "long_name": "representative optimal word (index into word)",
             "flag_values": np.arange(-1, len(words), dtype=np.int16),
             "flag_meanings": " ".join(["none", *(flag_name(w) for w in words)]),
         },
-        "tied": {"long_name": "word reaches the optimum within the tie tolerance",
-                 "comment": "the node's label is its set of tied words"},  # fmt: skip
+        "tied": {
+            "long_name": "word reaches the optimum within the tie tolerance",
+            "comment": "the node's label is its set of tied words",
+        },
         "k1": {"long_name": "PMP multiplier k1 (world frame)", **unit},
         "k2": {"long_name": "PMP multiplier k2 (world frame)", **unit},
         "c": {"long_name": "PMP constant c (H = 1)", **unit},
@@ -127,9 +140,13 @@ def global_attrs(system: System, *, closed_form: bool) -> dict[str, Any]:
     else:
         from . import continuation as cont
 
-        attrs |= {"method": "continuation", "tie_rtol": cont.TIE_RTOL,
-                  "residual_tol": cont.RESIDUAL_TOL, "margin_tol": cont.MARGIN_TOL,
-                  "segment_drop": cont.DROP}  # fmt: skip
+        attrs |= {
+            "method": "continuation",
+            "tie_rtol": cont.TIE_RTOL,
+            "residual_tol": cont.RESIDUAL_TOL,
+            "margin_tol": cont.MARGIN_TOL,
+            "segment_drop": cont.DROP,
+        }
     return attrs
 
 
@@ -164,10 +181,15 @@ def to_xarray(m: SynthesisMap, *, curves: bool = True) -> Any:
     words = list(m.words)
     d3 = ("theta", "y", "x")
     va = variable_attrs(words)
-    cells = {
-        "length": m.length, "optimal_word": m.word.astype(np.int16), "k1": m.k[..., 0],
-        "k2": m.k[..., 1], "c": m.c, "status": m.status.astype(np.int8), "infimum": m.infimum,
-    }  # fmt: skip
+    cells: dict[str, NDArray[Any]] = {
+        "length": m.length,
+        "optimal_word": m.word.astype(np.int16),
+        "k1": m.k[..., 0],
+        "k2": m.k[..., 1],
+        "c": m.c,
+        "status": m.status.astype(np.int8),
+        "infimum": m.infimum,
+    }
     data: dict[str, Any] = {k: (d3, v[None], va[k]) for k, v in cells.items()}
     data["segments"] = ((*d3, "slot"), m.segments[None], va["segments"])
     data["tied"] = ((*d3, "word"), _class_tied(m.tie, m.tie_classes, words)[None], va["tied"])
@@ -195,19 +217,30 @@ def _curve_vars(cs: Sequence[SwitchingCurve], words: Sequence[str]) -> dict[str,
     unit = {"units": _LENGTH_UNITS}
     p, n = ("curve_point",), ("curve",)
     return {
-        "curve_point_count": (n, count, {"long_name": "points of each switching curve",
-                                         "sample_dimension": "curve_point"}),  # fmt: skip
+        "curve_point_count": (
+            n,
+            count,
+            {"long_name": "points of each switching curve", "sample_dimension": "curve_point"},
+        ),
         "curve_x": (p, pts[:, 0], {"long_name": "switching curve point x", **unit}),
         "curve_y": (p, pts[:, 1], {"long_name": "switching curve point y", **unit}),
         "curve_tangent_x": (p, tan[:, 0], {"long_name": "unit tangent x (NaN unknown)"}),
         "curve_tangent_y": (p, tan[:, 1], {"long_name": "unit tangent y (NaN unknown)"}),
         "curve_tangent_known": (p, known.astype(bool), {"long_name": "tangent is known"}),
-        "curve_kind": (n, np.array([KINDS.index(c.kind) for c in cs], dtype=np.int8),
-                       {"long_name": "kind of switching curve",
-                        "flag_values": np.arange(len(KINDS), dtype=np.int8),
-                        "flag_meanings": " ".join(KINDS)}),  # fmt: skip
-        "curve_traced": (n, np.array([c.traced for c in cs], dtype=bool),
-                         {"long_name": "traced by predictor-corrector"}),  # fmt: skip
+        "curve_kind": (
+            n,
+            np.array([KINDS.index(c.kind) for c in cs], dtype=np.int8),
+            {
+                "long_name": "kind of switching curve",
+                "flag_values": np.arange(len(KINDS), dtype=np.int8),
+                "flag_meanings": " ".join(KINDS),
+            },
+        ),
+        "curve_traced": (
+            n,
+            np.array([c.traced for c in cs], dtype=bool),
+            {"long_name": "traced by predictor-corrector"},
+        ),
         "curve_side_a": ((*n, "word"), _sides(cs, words, 0), {"long_name": "tie set on side a"}),
         "curve_side_b": ((*n, "word"), _sides(cs, words, 1), {"long_name": "tie set on side b"}),
     }
