@@ -24,6 +24,7 @@ from .geometry import se2, se3
 from .path import Path, PathBatch
 from .solve import shortest_path, shortest_paths
 from .synthesis import SynthesisMap, classify, seed_procedure
+from .synthesis.atlas import atlas
 
 # ``import ksynth.se2`` as the README writes it: the modules live in ksynth.geometry
 _sys.modules[__name__ + ".se2"] = se2
@@ -38,6 +39,7 @@ __all__ = [
     "SynthesisMap",
     "System",
     "__version__",
+    "atlas",
     "classify",
     "dubins",
     "errors",

@@ -13,8 +13,8 @@ import inspect as _inspect
 import sys as _sys
 import types as _types
 
-from . import io  # noqa: F401 - ksynth.synthesis.io.read by attribute
-from .atlas import Atlas, atlas
+from . import atlas, io  # noqa: F401 - by attribute; the atlas module calls as atlas.atlas
+from .atlas import Atlas, AtlasInterruptedError, open_atlas
 from .classify import Classification, Side, classify
 from .curves import SwitchingCurve, trace_cut
 from .map import (
@@ -35,6 +35,7 @@ __all__ = [
     "DEFAULT_MAX_MEMORY",
     "STATUS",
     "Atlas",
+    "AtlasInterruptedError",
     "Classification",
     "IncompleteSynthesisWarning",
     "Region",
@@ -46,6 +47,7 @@ __all__ = [
     "atlas",
     "classify",
     "estimate_memory",
+    "open_atlas",
     "seed_procedure",
     "synthesis",
     "trace_cut",
