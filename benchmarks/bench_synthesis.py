@@ -13,7 +13,8 @@ import time
 import numpy as np
 
 from ksynth import systems
-from ksynth.synthesis import atlas, synthesis
+from ksynth.synthesis import synthesis
+from ksynth.synthesis.atlas import closed_form_atlas as atlas
 
 HFM_SECONDS = (1.6, 1.9)  # measured earlier here, see the module docstring
 
