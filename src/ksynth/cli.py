@@ -1,6 +1,7 @@
 """The ``ksynth`` command line. Heavy imports (matplotlib, numba kernels) happen inside commands.
 
-Commands: ``systems``, ``path``, ``certify``, ``synthesis``, ``classify``, ``view``, ``demo``. A
+Commands: ``systems``, ``path``, ``certify``, ``synthesis``, ``atlas``, ``classify``, ``view``,
+``demo``. A
 ``SYSTEM`` argument is a built-in name (see ``ksynth systems``) or a JSON/TOML file of
 controls (:meth:`ksynth.System.from_file`).
 """
@@ -284,6 +285,45 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_atlas(args: argparse.Namespace) -> int:
+    import math
+    import time
+
+    from .errors import DomainError
+
+    _writable(args.out, "--out", store=True)
+    if args.theta_count is not None and args.theta_count < 1:
+        raise DomainError(f"--theta-count must be >= 1, got {args.theta_count}")
+    if args.workers is not None and args.workers < 1:
+        raise DomainError(f"--workers must be >= 1, got {args.workers}")
+    if args.workers is not None and args.scheduler:
+        raise DomainError("--workers starts a local cluster; it does not apply with --scheduler")
+    system = _system(args.system, args.radius)
+    if args.theta:
+        thetas = list(args.theta)
+    else:
+        n = args.theta_count or 64
+        thetas = [-math.pi + 2 * math.pi * (k + 1) / n for k in range(n)] if n > 1 else [0.0]
+    from .synthesis.atlas import atlas
+
+    t0 = time.perf_counter()
+    ds = atlas(
+        system,
+        thetas,
+        extent=args.extent,
+        resolution=args.resolution,
+        chunks=tuple(args.chunks) if args.chunks else None,
+        client=args.scheduler,
+        store=args.out,
+        progress=not args.quiet,
+        workers=args.workers,
+    )
+    sizes = " × ".join(f"{d} {ds.sizes[d]}" for d in ("theta", "y", "x"))
+    print(f"atlas of {system.name}: {sizes}, {ds.sizes['word']} words ({ds.attrs['method']})")
+    print(f"wrote {args.out} in {time.perf_counter() - t0:.2f} s")
+    return 0
+
+
 def _view_thetas(args: argparse.Namespace) -> list[float]:
     """The slice headings of ``ksynth view``: ``--theta`` as given, or ``--slices N`` spread."""
     import math
@@ -419,6 +459,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="PNG", help="draw the map")
     p.add_argument("--data", metavar="FILE", help="write the map (.zarr directory or .nc file)")
     p.set_defaults(func=_cmd_synthesis)
+
+    p = _sub(sub, "atlas", "the synthesis over many θ slices, on dask, to a resumable zarr store",
+             "ksynth atlas dubins --theta-count 64 --resolution 201 --out atlas.zarr",
+             "ksynth atlas reeds-shepp --theta 0 0.5 1 --resolution 101 --out rs.zarr --workers 2",
+             "ksynth atlas differential-drive --theta-count 8 --resolution 31 --out dd.zarr",
+             "ksynth atlas dubins --theta-count 64 --out atlas.zarr --scheduler tcp://10.0.0.5:8786",
+             "(run the same command again on the same --out to resume an interrupted run)")  # fmt: skip
+    p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--theta-count", type=int, metavar="N",
+                   help="N slices with θ evenly spaced over (-π, π] (default 64)")  # fmt: skip
+    g.add_argument("--theta", type=float, nargs="+", metavar="T",
+                   help="start headings of the slices (rad)")  # fmt: skip
+    p.add_argument("--extent", nargs=4, type=float, default=[-4.0, 4.0, -4.0, 4.0],
+                   metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
+                   help="the window of start positions (default -4 4 -4 4)")  # fmt: skip
+    p.add_argument("--resolution", type=int, default=201, help="grid nodes per axis (default 201)")
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
+    p.add_argument("--chunks", nargs=3, type=int, metavar=("CT", "CY", "CX"),
+                   help="nodes per chunk along θ, y, x (default: about 2^18 nodes for closed "
+                        "forms, one slice by continuation)")  # fmt: skip
+    p.add_argument("--out", required=True, metavar="STORE", help="the zarr store (a directory)")
+    p.add_argument("--scheduler", metavar="ADDR",
+                   help="an existing dask scheduler, tcp://HOST:PORT (default: a local cluster)")  # fmt: skip
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes of the local cluster (default: the CPU count)")  # fmt: skip
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=_cmd_atlas)
 
     p = _sub(sub, "classify", "inside which region, or on which curve, a start lies",
              "ksynth classify dubins 1 1 0", "ksynth classify dubins 3 -2.0738 0 --json")  # fmt: skip

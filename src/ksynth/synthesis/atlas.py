@@ -535,6 +535,8 @@ def atlas(
     _prepare(path, plan)
     have = _st.done_blocks(path)
     todo = [b for b in blocks if _st.block_id(b) not in have]
+    if progress and not todo:
+        print(f"{label}: all {len(blocks)} chunks already in {str(path)!r}", file=sys.stderr)
     if todo:
         with _client(client, workers) as c:
             bar = _Progress(len(blocks), len(blocks) - len(todo), progress, label)
