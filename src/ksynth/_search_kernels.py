@@ -176,7 +176,7 @@ def _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: n
     m = tw.shape[0]
     cth = math.cos(th)
     sth = math.sin(th)
-    nc = 0
+    nc = np.int64(0)
     best_h = -INF
     best_j = -1
     # H_j carries the rounding of k × p: relative to the distance from the start
@@ -307,13 +307,13 @@ def _integrate(
         State after the last segment.
     """
     if u < 0:
-        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, -1, cand)
+        u = _select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, np.int64(-1), cand)
     n = n0
     while n < nmax and t < Tmax:
         tau, jev = _next_switch(
             k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, 1e-10 if nsing > 0 else 0.0
         )
-        status = 0
+        status = np.int64(0)
         if nsing > 0 and rot[u]:
             w = tw[u, 2]
             a = abs(w)
@@ -436,7 +436,7 @@ def _add_candidate(
         mu[0] = k1 / H
         mu[1] = k2 / H
         mu[2] = c / H
-        _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+        _polish(tw, word, dur, n, mu, gx, gy, gth, np.int64(30))
         if not _endpoint_ok(tw, word, dur, n, gx, gy, gth):
             return ncand, INF
         k1 = mu[0]
@@ -445,7 +445,7 @@ def _add_candidate(
         H = 1.0
     if ncand >= cw.shape[0]:
         # replace the worst candidate when full
-        worst = 0
+        worst = np.int64(0)
         for q in range(ncand):
             if cT[q] > cT[worst]:
                 worst = q
@@ -453,7 +453,7 @@ def _add_candidate(
     else:
         slot = ncand
         ncand += 1
-    m = 0
+    m = np.int64(0)
     T = 0.0
     for q in range(n):
         d = dur[q]
@@ -643,9 +643,9 @@ def _sample(
     u0 = i if force else _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
         k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tmax, nmax,
-        0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+        np.int64(0), dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, np.int64(0), cand,
     )  # fmt: skip
-    nv = 0
+    nv = np.int64(0)
     G = -INF
     for q in range(n):
         h = (h ^ np.uint64(seg_u[q] + 1)) * np.uint64(1099511628211)
@@ -695,7 +695,7 @@ def _visit_at(
     u0 = i if force else _select(k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, i, cand)
     n, _st, _x, _y, _th, _t, _u = _integrate(
         k1, k2, c, H, tw, cb, rot, skip0, 0.0, 0.0, 0.0, 0.0, u0, Tbig, nseg,
-        0, dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+        np.int64(0), dummy, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, np.int64(0), cand,
     )  # fmt: skip
     if n < nseg or seg_u[nseg - 1] != j:
         return False, 0.0, 0.0, h, k1, k2, c, H
@@ -736,7 +736,7 @@ def _seed(
     mu[0] = k1 / H
     mu[1] = k2 / H
     mu[2] = c / H
-    _polish(tw, w, d, nseg, mu, gx, gy, gth, 30)
+    _polish(tw, w, d, nseg, mu, gx, gy, gth, np.int64(30))
     if not _endpoint_ok(tw, w, d, nseg, gx, gy, gth):
         return ncand, Tub
     marg, lag = _margin(tw, cb, rot, w, d, nseg, mu)
@@ -748,7 +748,25 @@ def _seed(
     if T > Tub * (1.0 + 1e-9) + 1e-12:
         return ncand, Tub
     ncand, T2 = _add_candidate(
-        tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, w, d, nseg, mu[0], mu[1], mu[2], 1.0, 0
+        tw,
+        gx,
+        gy,
+        gth,
+        cw,
+        cd,
+        cn,
+        cmu,
+        cT,
+        cfam,
+        ncand,
+        w,
+        d,
+        nseg,
+        mu[0],
+        mu[1],
+        mu[2],
+        1.0,
+        np.int64(0),
     )
     counters[2] += 1
     if T2 < Tub:
@@ -785,11 +803,11 @@ def _fold(
     x2 = a + gr * (b - a)
     Tbig = 4.0 * Tub + 100.0
     ok1, e1, h1 = _e_at(
-        x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+        x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     ok2, e2, h2 = _e_at(
-        x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+        x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     if not (ok1 and ok2) or h1 != hsh or h2 != hsh:
@@ -806,7 +824,7 @@ def _fold(
             f2 = f1
             x1 = b - gr * (b - a)
             okn, en, hn = _e_at(
-                x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+                x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             if not okn or hn != hsh:
@@ -818,7 +836,7 @@ def _fold(
             f1 = f2
             x2 = a + gr * (b - a)
             okn, en, hn = _e_at(
-                x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+                x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             if not okn or hn != hsh:
@@ -844,7 +862,7 @@ def _fold(
     if fm < 1e-6 * (1.0 + abs(gx) + abs(gy)):
         xm = x1 if f1 <= f2 else x2
         ncand, Tub = _seed(
-            xm, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, False, seg_u, seg_x,
+            xm, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, np.bool_(False), seg_u, seg_x,
             seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand,
             counters,
         )  # fmt: skip
@@ -907,7 +925,7 @@ def _scan_arc(
         P_psi[s] = psi
         P_f[s] = force_s
         P_nv[s], P_G[s], P_hw[s] = _sample(
-            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, force_s, True,
+            psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, force_s, np.bool_(True),
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
         )  # fmt: skip
@@ -938,7 +956,7 @@ def _scan_arc(
                 P_f[npool] = False
                 P_nv[npool], P_G[npool], P_hw[npool] = _sample(
                     psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
-                    False, False, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    np.bool_(False), np.bool_(False), seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                     P_e[npool], P_t0[npool], P_def[npool], P_h[npool], P_k[npool],
                 )  # fmt: skip
                 counters[0] += 1
@@ -1001,12 +1019,12 @@ def _scan_arc(
         x1 = xb - gr * (xb - xa)
         x2 = xa + gr * (xb - xa)
         _n1, f1, _h1 = _sample(
-            x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, True,
+            x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False), np.bool_(True),
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
         )  # fmt: skip
         _n2, f2, _h2 = _sample(
-            x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, True,
+            x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False), np.bool_(True),
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
         )  # fmt: skip
@@ -1027,7 +1045,7 @@ def _scan_arc(
                 x1 = xb - gr * (xb - xa)
                 _n1, f1, _h1 = _sample(
                     x1, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
-                    False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    np.bool_(False), np.bool_(True), seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                     P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
                 )  # fmt: skip
             else:
@@ -1037,7 +1055,7 @@ def _scan_arc(
                 x2 = xa + gr * (xb - xa)
                 _n2, f2, _h2 = _sample(
                     x2, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
-                    False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                    np.bool_(False), np.bool_(True), seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                     P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
                 )  # fmt: skip
             counters[7] += 1
@@ -1047,14 +1065,15 @@ def _scan_arc(
             P_f[tmp] = False
             P_nv[tmp], P_G[tmp], P_hw[tmp] = _sample(
                 best_x, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax,
-                False, True, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                np.bool_(False), np.bool_(True), seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[tmp], P_t0[tmp], P_def[tmp], P_h[tmp], P_k[tmp],
             )  # fmt: skip
             npool += 1
             counters[0] += 1
     # stack of intervals (a, b, depth) between consecutive samples in ψ
-    order = np.argsort(P_psi[:npool])
-    nst = 0
+    order = np.empty(npool, np.int64)
+    _argsort(P_psi, npool, order)
+    nst = np.int64(0)
     for r in range(npool - 2, -1, -1):
         s = order[r]
         s2 = order[r + 1]
@@ -1062,7 +1081,7 @@ def _scan_arc(
         SB[nst] = s2
         SD[nst] = -1 if (P_f[s] or P_f[s2]) else 0
         nst += 1
-    nloc = 0
+    nloc = np.int64(0)
     while nst > 0:
         nst -= 1
         a = SA[nst]
@@ -1098,7 +1117,7 @@ def _scan_arc(
             npool += 1
             P_psi[s] = mid
             P_nv[s], P_G[s], P_hw[s] = _sample(
-                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False, False,
+                mid, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False), np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s], P_t0[s], P_def[s], P_h[s], P_k[s],
             )  # fmt: skip
@@ -1142,7 +1161,7 @@ def _scan_arc(
                     if P_def[sd, q] and abs(P_e[sd, q]) <= 1e-9 * scale:
                         ncand, Tub = _seed(
                             P_psi[sd], P_k[sd, q], basis, i, j, tw, cb, rot, skip0, gx, gy,
-                            gth, rgx, rgy, Tub, True, seg_u, seg_x, seg_y, seg_th, seg_t0,
+                            gth, rgx, rgy, Tub, np.bool_(True), seg_u, seg_x, seg_y, seg_th, seg_t0,
                             seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam, ncand, counters,
                         )  # fmt: skip
             continue
@@ -1189,7 +1208,7 @@ def _scan_arc(
             pm = 0.5 * (lo_ + hi_)
             # the samples' horizon: a visit that starts past it is missing there too
             ok, _e, hm = _e_at(
-                pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint, False,
+                pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint, np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             counters[1] += 1
@@ -1207,8 +1226,8 @@ def _scan_arc(
         P_psi[sr] = hi_
         for s2 in (sl, sr):
             P_nv[s2], P_G[s2], P_hw[s2] = _sample(
-                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, False,
-                False,
+                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False),
+                np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
                 P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
             )  # fmt: skip
@@ -1242,7 +1261,7 @@ def _refine(
             break
         pm = 0.5 * (pa + pb)
         ok, e, tg, h, k1, k2, c, H = _visit_at(
-            pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+            pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
             seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
         )  # fmt: skip
         counters[1] += 1
@@ -1261,7 +1280,7 @@ def _refine(
             eb = e
     p = pa if abs(ea) <= abs(eb) else pb
     ok, e, tg, h, k1, k2, c, H = _visit_at(
-        p, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, False,
+        p, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, np.bool_(False),
         seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
     )  # fmt: skip
     if not ok or h != hsh:
@@ -1284,7 +1303,25 @@ def _refine(
         durs[r] = seg_d[r]
     durs[q] = tg
     ncand, T2 = _add_candidate(
-        tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, nseg, k1, k2, c, H, 0
+        tw,
+        gx,
+        gy,
+        gth,
+        cw,
+        cd,
+        cn,
+        cmu,
+        cT,
+        cfam,
+        ncand,
+        word,
+        durs,
+        nseg,
+        k1,
+        k2,
+        c,
+        H,
+        np.int64(0),
     )
     counters[2] += 1
     if T2 < Tub:
@@ -1353,7 +1390,7 @@ def _singular_points(basis, lo, hi, i, j, tw, xg, gth, sigma, out):  # pragma: n
     cc = s2 * (k2x * k2x + k2y * k2y) - h2 * h2
     p = 0.5 * (a - cc)
     R = math.hypot(p, b)
-    n = 0
+    n = np.int64(0)
     sp_i = math.hypot(tw[i, 0], tw[i, 1])
     if tw[i, 2] == 0.0 and abs(sp_i - sigma) <= 1e-12 * (1.0 + sigma):
         n = _parallel_points(basis, lo, hi, tw[i, 0], tw[i, 1], h1, h2, out, n)
@@ -1443,7 +1480,25 @@ def _free_visits(
         durs[free] = tau
         durs[q] = tg2
         ncand, T2 = _add_candidate(
-            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, q + 1, k1, k2, c, H, 1
+            tw,
+            gx,
+            gy,
+            gth,
+            cw,
+            cd,
+            cn,
+            cmu,
+            cT,
+            cfam,
+            ncand,
+            word,
+            durs,
+            q + 1,
+            k1,
+            k2,
+            c,
+            H,
+            np.int64(1),
         )
         counters[2] += 1
         if T2 < Tub:
@@ -1474,7 +1529,7 @@ def _singular_family(
     ky = k2 / kn
     sing_idx = np.empty(m, np.int64)
     sing_th = np.empty(m)
-    nsing = 0
+    nsing = np.int64(0)
     skip = np.zeros(m, np.bool_)
     for t in range(m):
         if not rot[t] and abs(kn * speed[t] - H) <= 1e-9 * (1.0 + H):
@@ -1500,7 +1555,7 @@ def _singular_family(
     if nseg_max < nmax:
         nmax = nseg_max
     # ---- root: from the start to the first encounter
-    n = 0
+    n = np.int64(0)
     x = 0.0
     y = 0.0
     th = 0.0
@@ -1524,7 +1579,7 @@ def _singular_family(
         Tint = Tub * (1.0 + 1e-6) + 1e-9
         n, status, x, y, th, t, u = _integrate(
             k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tint, nmax,
-            nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, 0, cand,
+            nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, np.int64(0), cand,
         )  # fmt: skip
         counters[3] += 1
         if status != 1 or t > Tub:
@@ -1533,7 +1588,7 @@ def _singular_family(
         for q in range(nsing):
             if abs(_wrap(sing_th[q] - th)) < 1e-8:
                 ev_t = sing_idx[q]
-    nst = 0
+    nst = np.int64(0)
     # state: floats x, y, th, t, fvx, fvy; ints u, n, free, ev, ev_t
     S_f[0, 0] = x
     S_f[0, 1] = y
@@ -1578,7 +1633,7 @@ def _singular_family(
             continue
         cth = math.cos(th)
         sth = math.sin(th)
-        nt = 0
+        nt = np.int64(0)
         for r in range(m):
             if rot[r] and abs(_hval(k1, k2, c, tw, r, x, y, cth, sth) - H) <= TIE_SING:
                 tied[nt] = r
@@ -1622,7 +1677,7 @@ def _singular_family(
                     k2,
                     c,
                     H,
-                    1,
+                    np.int64(1),
                 )
                 if T2 < Tub:
                     Tub = T2 * (1.0 + 1e-9) + 1e-12
@@ -1631,7 +1686,7 @@ def _singular_family(
             if opt == 0:
                 if u < 0 or not rot[u]:
                     continue
-                kind = 0
+                kind = np.int64(0)
                 r = u
             else:
                 r = tied[(opt - 1) // 2]
@@ -1724,7 +1779,7 @@ def _whirls(
         if wext <= 0.0:
             continue
         W = np.empty(m, np.int64)
-        nw = 0
+        nw = np.int64(0)
         for u in range(m):
             if rot[u] and abs(sgn * tw[u, 2] - wext) <= 1e-12 * wext:
                 W[nw] = u
@@ -1749,8 +1804,8 @@ def _whirls(
                         word[0] = a
                         durs[0] = T
                         ncand, _T2 = _add_candidate(
-            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 1, 0.0, 0.0,
-                            sgn * 1.0, wext, 2,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, np.int64(1), 0.0, 0.0,
+                            sgn * 1.0, wext, np.int64(2),
                         )  # fmt: skip
                         found = True
                 for qb in range(nw):
@@ -1774,8 +1829,8 @@ def _whirls(
                             durs[0] = ph1 / wext
                             durs[1] = max(ph2, 0.0) / wext
                             ncand, _T2 = _add_candidate(
-            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 2, 0.0, 0.0,
-                                sgn * 1.0, wext, 2,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, np.int64(2), 0.0, 0.0,
+                                sgn * 1.0, wext, np.int64(2),
                             )  # fmt: skip
                             found = True
                     # three segments a, b, cc
@@ -1823,8 +1878,8 @@ def _whirls(
                             durs[1] = ph2 / wext
                             durs[2] = max(ph3, 0.0) / wext
                             ncand, _T2 = _add_candidate(
-            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, 3, 0.0, 0.0,
-                                sgn * 1.0, wext, 2,
+            tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, durs, np.int64(3), 0.0, 0.0,
+                                sgn * 1.0, wext, np.int64(2),
                             )  # fmt: skip
                             found = True
             if found:
@@ -1871,6 +1926,92 @@ def _endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _lstsq(A, b, x):  # pragma: no cover - compiled
+    """Minimum-norm least-squares solution of ``A x = b`` (``A`` of shape (m, n), m >= n).
+
+    One-sided Jacobi SVD (Hestenes; Demmel & Veselić, SIAM J. Matrix Anal. Appl. 13, 1992):
+    rotate pairs of columns of ``A`` until they are orthogonal, accumulating ``V``; the
+    column norms are the singular values. Singular values below ``eps · s_max`` count as
+    zero, as LAPACK's ``gelsd`` with ``rcond = -1`` (``np.linalg.lstsq``) treats them. A
+    hand-written solver compiles in a fraction of the time of ``np.linalg.lstsq`` (whose
+    LAPACK glue is most of the search's first-call compile) and is as accurate for the
+    small Jacobians of :func:`_polish`. ``A`` is overwritten; the solution goes to ``x``.
+    """
+    m, n = A.shape
+    V = np.zeros((n, n))
+    for q in range(n):
+        V[q, q] = 1.0
+    for _sweep in range(60):
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                alpha = 0.0
+                beta = 0.0
+                gamma = 0.0
+                for r in range(m):
+                    alpha += A[r, p] * A[r, p]
+                    beta += A[r, q] * A[r, q]
+                    gamma += A[r, p] * A[r, q]
+                if gamma == 0.0 or abs(gamma) <= 1e-16 * math.sqrt(alpha * beta):
+                    continue
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                cs = 1.0 / math.sqrt(1.0 + t * t)
+                sn = cs * t
+                for r in range(m):
+                    ap = A[r, p]
+                    aq = A[r, q]
+                    A[r, p] = cs * ap - sn * aq
+                    A[r, q] = sn * ap + cs * aq
+                for r in range(n):
+                    vp = V[r, p]
+                    vq = V[r, q]
+                    V[r, p] = cs * vp - sn * vq
+                    V[r, q] = sn * vp + cs * vq
+        if not rotated:
+            break
+    smax = 0.0
+    for q in range(n):
+        s = 0.0
+        for r in range(m):
+            s += A[r, q] * A[r, q]
+        if s > smax:
+            smax = s
+    smax = math.sqrt(smax)
+    for q in range(n):
+        x[q] = 0.0
+    for q in range(n):
+        s2 = 0.0
+        ub = 0.0
+        for r in range(m):
+            s2 += A[r, q] * A[r, q]
+            ub += A[r, q] * b[r]
+        s = math.sqrt(s2)
+        if s <= 2.220446049250313e-16 * smax or s == 0.0:
+            continue
+        coef = ub / s2  # (u_q · b) / s_q with u_q = A[:, q] / s_q
+        for r in range(n):
+            x[r] += coef * V[r, q]
+
+
+@njit(cache=True)
+def _argsort(a, n, out):  # pragma: no cover - compiled
+    """Indices sorting ``a[:n]`` ascending into ``out[:n]`` (Shell's sort with Ciura's gaps;
+    a few lines that compile in milliseconds, where ``np.argsort`` costs seconds)."""
+    for q in range(n):
+        out[q] = q
+    for gap in (701, 301, 132, 57, 23, 10, 4, 1):
+        for q in range(gap, n):
+            v = out[q]
+            r = q
+            while r >= gap and a[out[r - gap]] > a[v]:
+                out[r] = out[r - gap]
+                r -= gap
+            out[r] = v
+
+
+@njit(cache=True)
 def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - compiled
     """Newton on the square system ``end(t) = g`` (3) and ``A(t) μ = 1`` (n) in ``(t, μ)``.
 
@@ -1895,6 +2036,8 @@ def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - com
     best = INF
     t_try = np.empty(n)
     mu_try = np.empty(3)
+    negF = np.empty(neq)
+    step = np.empty(nun)
     for _it in range(maxit):
         _forward(tw, word, dur, n, X, Y, TH)
         for q in range(n):
@@ -1944,7 +2087,9 @@ def _polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - com
                 J[3 + q, n] = xi[q, 0]
                 J[3 + q, n + 1] = xi[q, 1]
                 J[3 + q, n + 2] = xi[q, 2]
-        step = np.linalg.lstsq(J, -F)[0]
+        for q in range(neq):
+            negF[q] = -F[q]
+        _lstsq(J, negF, step)
         lam = 1.0
         improved = False
         for _ls in range(12):
@@ -2064,7 +2209,7 @@ def search(
         rg[j, 0] = gx + cgt * cb[j, 0] - sgt * cb[j, 1]
         rg[j, 1] = gy + sgt * cb[j, 0] + cgt * cb[j, 1]
     skip0 = np.zeros(m, np.bool_)
-    ncand = 0
+    ncand = np.int64(0)
     ncand, Tub = _whirls(tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand)
     basis = np.empty((2, 3))
     arcs_b = np.empty((m * m, 2, 3))
@@ -2072,13 +2217,15 @@ def search(
     arcs_hi = np.empty(m * m)
     arcs_i = np.empty(m * m, np.int64)
     arcs_j = np.empty(m * m, np.int64)
-    na = 0
+    na = np.int64(0)
     for i in range(m):
         for j in range(m):
             ok, lo, hi = _arc(tw, xg, i, j, basis)
             if not ok:
                 continue
-            arcs_b[na] = basis
+            for r in range(2):  # element-wise: an array store compiles shape-error code
+                for cc in range(3):
+                    arcs_b[na, r, cc] = basis[r, cc]
             arcs_lo[na] = lo
             arcs_hi[na] = hi
             arcs_i[na] = i
@@ -2169,9 +2316,9 @@ def finish(
         word = cw[q, :n].copy()
         dur = cd[q, :n].copy()
         mu = cmu[q].copy()
-        res = _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+        res = _polish(tw, word, dur, n, mu, gx, gy, gth, np.int64(30))
         # drop segments that Newton drove to zero and polish again
-        m2 = 0
+        m2 = np.int64(0)
         for r in range(n):
             if dur[r] > 1e-13:
                 if m2 > 0 and word[m2 - 1] == word[r]:
@@ -2182,7 +2329,7 @@ def finish(
                     m2 += 1
         if m2 != n:
             n = m2
-            res = _polish(tw, word, dur, n, mu, gx, gy, gth, 30)
+            res = _polish(tw, word, dur, n, mu, gx, gy, gth, np.int64(30))
         marg, lag = _margin(tw, cb, rot, word, dur, n, mu)
         T = 0.0
         for r in range(n):
@@ -2190,7 +2337,8 @@ def finish(
             cw[q, r] = word[r]
             cd[q, r] = dur[r]
         cn[q] = n
-        cmu[q] = mu
+        for r in range(3):
+            cmu[q, r] = mu[r]
         cT[q] = T
         out_res[q] = res
         out_marg[q] = max(marg, lag)
