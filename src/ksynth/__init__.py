@@ -25,6 +25,7 @@ from .path import Path, PathBatch
 from .solve import shortest_path, shortest_paths
 from .synthesis import SynthesisMap, classify, seed_procedure
 from .synthesis.atlas import atlas
+from .synthesis.nearby import boundary_along, nearby
 
 # ``import ksynth.se2`` as the README writes it: the modules live in ksynth.geometry
 _sys.modules[__name__ + ".se2"] = se2
@@ -40,9 +41,11 @@ __all__ = [
     "System",
     "__version__",
     "atlas",
+    "boundary_along",
     "classify",
     "dubins",
     "errors",
+    "nearby",
     "pmp",
     "reeds_shepp",
     "se2",

@@ -27,6 +27,7 @@ from .map import (
     estimate_memory,
     synthesis,
 )
+from .nearby import Boundary, boundary_along, nearby
 from .regions import Region
 from .seed import SeedProcedure, seed_procedure
 
@@ -36,6 +37,7 @@ __all__ = [
     "STATUS",
     "Atlas",
     "AtlasInterruptedError",
+    "Boundary",
     "Classification",
     "IncompleteSynthesisWarning",
     "Region",
@@ -45,8 +47,10 @@ __all__ = [
     "SynthesisMap",
     "SynthesisTooLargeError",
     "atlas",
+    "boundary_along",
     "classify",
     "estimate_memory",
+    "nearby",
     "open_atlas",
     "seed_procedure",
     "synthesis",

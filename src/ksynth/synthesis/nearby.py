@@ -1,0 +1,1130 @@
+"""Re-planning from a nearby start, and walking to the first switching curve along a ray.
+
+The seed paper's local promise — "given the shortest path and its multipliers at one
+configuration, the optimal control sequence for nearby configurations can be derived, if
+and only if they belong to the same region", and "a procedure to quickly walk towards a
+switching curve" — in the precise form of references §2.9: fix the word and solve its
+square Lagrange system ``end(t) = goal``, ``A(t) μ = 1`` (references §3.2) by Newton's
+method from the known ``(t, μ)``; the implicit function theorem keeps the solution
+continuous inside a region. Continuation alone cannot see a cut curve (a continued path
+can satisfy the PMP certificate beyond it while being longer, references §7 item 25), so
+the continued path is always compared with competing words.
+
+:func:`nearby`
+    One step: continue the word, check the exact maximum condition, compare with the
+    competitors (all words of the closed form for Dubins and Reeds–Shepp cars; for other
+    systems the words met on the way, with the full certified search as the fallback).
+:func:`boundary_along`
+    Follow the optimal word along ``start + s · direction`` by such steps and locate the
+    first point where it changes, by bisection on what changed.
+
+See ``docs/nearby.md`` for what is guaranteed and what is not.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..controls import System
+from ..errors import DimensionMismatchError, DomainError, ShapeError, UnknownControlError
+from ..path import Path, format_word
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+__all__ = ["Boundary", "boundary_along", "nearby"]
+
+#: Endpoint residual accepted from Newton's method, relative to ``1 + |goal|``.
+RESIDUAL_TOL = 1e-9
+#: Maximum condition: ``max_u H_u - 1 <= MARGIN_TOL`` (and the Lagrange residual <= 1e-7).
+MARGIN_TOL = 1e-8
+#: A segment shorter than this (relative to ``1 + length``) has vanished.
+DROP = 1e-9
+#: Relative tolerance of a tie between two lengths.
+TIE_RTOL = 1e-9
+#: Newton iterations per continuation: a first try (a small step converges in three), then
+#: more from where it stopped if the residual is still above ``RESIDUAL_TOL``.
+MAXIT_FIRST = 3
+MAXIT = 30
+#: Competitor words kept per path (systems without a closed form).
+MAX_COMPETITORS = 8
+#: Paths whose continuation state is remembered (the oldest is forgotten first).
+_MAX_STATES = 4096
+
+
+# ---------------------------------------------------------------------------------------
+# per-system and per-path state
+# ---------------------------------------------------------------------------------------
+@dataclass
+class _Sys:
+    """A planar system as the kernels see it, and its closed form if it has one."""
+
+    system: System
+    tw: Array
+    cb: Array
+    rot: NDArray[np.bool_]
+    cf: Any  # ksynth.solve.ClosedForm or None
+    mod: Any  # ksynth.dubins / ksynth.reeds_shepp or None
+    frame: tuple[float, float, float]
+    scale: float  # length unit: fastest point speed / fastest rotation rate
+
+
+@dataclass
+class _Word:
+    """One word continued to one goal: control indices, durations, multiplier (identity frame)."""
+
+    word: IntArray
+    dur: Array
+    mu: Array
+
+    @property
+    def n(self) -> int:
+        return len(self.word)
+
+    def copy(self) -> _Word:
+        return _Word(self.word, self.dur.copy(), self.mu.copy())
+
+
+@dataclass
+class _State:
+    """What :func:`nearby` remembers of a path it returned (or was given)."""
+
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    cur: _Word
+    competitors: list[_Word] = field(default_factory=list)
+
+
+_SYSTEMS: dict[int, tuple[System, _Sys]] = {}
+_STATES: dict[int, tuple[Path, _State]] = {}
+
+
+def _sys(system: System) -> _Sys:
+    hit = _SYSTEMS.get(id(system))
+    if hit is not None and hit[0] is system:
+        return hit[1]
+    from ..solve import closed_form_of
+
+    tw = np.ascontiguousarray(system.twists, dtype=np.float64)
+    rot = tw[:, 2] != 0
+    ws = np.where(rot, tw[:, 2], 1.0)
+    cb = np.ascontiguousarray(
+        np.stack([np.where(rot, -tw[:, 1] / ws, 0.0), np.where(rot, tw[:, 0] / ws, 0.0)], -1)
+    )
+    cf = closed_form_of(system)
+    mod = None
+    frame = (0.0, 0.0, 0.0)
+    if cf is not None:
+        from .. import dubins, reeds_shepp
+
+        mod = dubins if cf.kind == "dubins" else reeds_shepp
+        frame = (float(cf.frame[0]), float(cf.frame[1]), float(cf.frame[2]))
+    wmax = float(np.abs(tw[:, 2]).max())
+    vmax = float(np.hypot(tw[:, 0], tw[:, 1]).max())
+    scale = vmax / wmax if wmax > 0 and vmax > 0 else 1.0
+    s = _Sys(system, tw, cb, rot, cf, mod, frame, scale)
+    if len(_SYSTEMS) >= 256:
+        _SYSTEMS.clear()
+    _SYSTEMS[id(system)] = (system, s)
+    return s
+
+
+def _remember(path: Path, state: _State) -> None:
+    if len(_STATES) >= _MAX_STATES:
+        _STATES.pop(next(iter(_STATES)))
+    _STATES[id(path)] = (path, state)
+
+
+def _recall(path: Path) -> _State | None:
+    hit = _STATES.get(id(path))
+    if hit is not None and hit[0] is path:
+        return hit[1]
+    return None
+
+
+# ---------------------------------------------------------------------------------------
+# small pose helpers (plain floats: these run on every call)
+# ---------------------------------------------------------------------------------------
+def _wrap(a: float) -> float:
+    if -math.pi < a <= math.pi:
+        return a
+    a = math.pi - ((math.pi - a) % (2.0 * math.pi))
+    return a + 2.0 * math.pi if a <= -math.pi else a
+
+
+def _relative(
+    a: tuple[float, float, float], b: tuple[float, float, float]
+) -> tuple[float, float, float]:
+    """``a⁻¹ ∘ b``."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    return (c * dx + s * dy, -s * dx + c * dy, _wrap(b[2] - a[2]))
+
+
+def _compose(
+    a: tuple[float, float, float], b: tuple[float, float, float]
+) -> tuple[float, float, float]:
+    """``a ∘ b``."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
+
+
+def _pose(x: Any, name: str) -> tuple[float, float, float]:
+    """A planar pose as three finite floats, or a clear error naming ``name``."""
+    from ..errors import NonFiniteError
+
+    if isinstance(x, np.ndarray):
+        if x.shape != (3,):
+            raise ShapeError(f"{name} must be a planar pose of shape (3,), got shape {x.shape}")
+        x = x.tolist()
+    if isinstance(x, str | bytes):
+        raise ShapeError(f"{name} must be a planar pose (x, y, θ), got {x!r}")
+    try:
+        a, b, c = x
+        q = (float(a), float(b), float(c))
+    except (TypeError, ValueError):
+        arr = np.asarray(x, dtype=object)
+        raise ShapeError(
+            f"{name} must be a planar pose of three numbers (x, y, θ), got {x!r} "
+            f"(shape {arr.shape})"
+        ) from None
+    t = q[0] + q[1] + q[2]
+    if t - t != 0.0:
+        for v in q:
+            if not math.isfinite(v):
+                raise NonFiniteError(f"{name} must be finite, got {v!r} in {list(q)}")
+        if not all(abs(v) < 1e300 for v in q):  # pragma: no cover - overflowing sum
+            raise DomainError(f"{name} is too large: {list(q)}")
+    return q
+
+
+# ---------------------------------------------------------------------------------------
+# continuation
+# ---------------------------------------------------------------------------------------
+def _kern() -> Any:
+    from . import _nearby_kernels
+
+    return _nearby_kernels
+
+
+def _reduce(word: IntArray, dur: Array, drop: float) -> tuple[IntArray, Array]:
+    """Drop segments ``<= drop`` and merge equal neighbours."""
+    ws: list[int] = []
+    ds: list[float] = []
+    for u, t in zip(word.tolist(), dur.tolist(), strict=True):
+        if t <= drop:
+            continue
+        if ws and ws[-1] == u:
+            ds[-1] += t
+        else:
+            ws.append(u)
+            ds.append(t)
+    return np.array(ws, dtype=np.int64), np.array(ds, dtype=np.float64)
+
+
+def _word_of(s: _Sys, path: Path) -> _Word:
+    """The (reduced) word of a path with its multiplier from ``A(t) μ = 1``."""
+    idx = np.array([s.system.index(c) for c in path.controls], dtype=np.int64)
+    word, dur = _reduce(idx, np.asarray(path.durations, dtype=np.float64), 0.0)
+    mu = np.full(3, np.nan)
+    if len(word) >= 3:
+        _kern().lagrange_mu(s.tw, word, dur, len(word), mu)
+    return _Word(word, dur, mu)
+
+
+def _state_of(s: _Sys, path: Path) -> _State:
+    st = _recall(path)
+    if st is not None:
+        return st
+    start = tuple(float(v) for v in path.start)
+    w = _word_of(s, path)
+    ex, ey, eth = _kern().end_pose(s.tw, w.word, w.dur, w.n) if w.n else (0.0, 0.0, 0.0)
+    goal = _compose(start, (ex, ey, eth))  # type: ignore[arg-type]
+    st = _State(start, (goal[0], goal[1], _wrap(goal[2])), w)  # type: ignore[arg-type]
+    _remember(path, st)
+    return st
+
+
+def _continue(s: _Sys, w: _Word, g: tuple[float, float, float]) -> tuple[_Word, Array]:
+    """Newton from ``w`` to the goal ``g`` (identity frame); the new word state and ``out``."""
+    k = _kern()
+    nw = w.copy()
+    out = np.empty(6)
+    mu = nw.mu
+    if not np.isfinite(mu[0]):
+        mu[:] = 0.0
+    k.continue_word(s.tw, s.cb, s.rot, nw.word, nw.n, nw.dur, mu, g[0], g[1], g[2], MAXIT_FIRST,
+                    out)  # fmt: skip
+    if out[0] > 1e-13 * (1.0 + abs(g[0]) + abs(g[1])):
+        k.continue_word(s.tw, s.cb, s.rot, nw.word, nw.n, nw.dur, mu, g[0], g[1], g[2], MAXIT,
+                        out)  # fmt: skip
+    return nw, out
+
+
+def _converged(out: Array, g: tuple[float, float, float]) -> bool:
+    return bool(out[0] <= RESIDUAL_TOL * (1.0 + abs(g[0]) + abs(g[1])))
+
+
+def _vanished(out: Array) -> bool:
+    return bool(out[4] <= DROP * (1.0 + out[3]))
+
+
+def _certified(out: Array) -> bool:
+    return bool(out[1] <= MARGIN_TOL and out[2] <= 1e-7)
+
+
+def _word_name(s: _Sys, word: IntArray) -> str:
+    return format_word(s.system, [s.system.names[u] for u in word.tolist()]) or "∅"
+
+
+def _path(s: _Sys, start: tuple[float, float, float], w: _Word, meta: dict[str, Any]) -> Path:
+    controls = s.system.controls
+    return Path._trusted(
+        s.system, np.array(start), [controls[u] for u in w.word.tolist()], w.dur.tolist(), meta
+    )
+
+
+def _check_path(path: Any) -> None:
+    if not isinstance(path, Path):
+        raise UnknownControlError(f"path must be a ksynth.Path, got {type(path).__name__}")
+    if path.system.dim != 2:
+        raise DimensionMismatchError(
+            f"nearby handles planar paths; the path's system {path.system.name!r} is "
+            f"{path.system.dim}-D"
+        )
+
+
+def _closed_form_length(s: _Sys, start: tuple[float, ...], goal: tuple[float, ...]) -> float:
+    """The closed form's optimal time from ``start`` to ``goal`` (user time units)."""
+    fx, fy, fb = s.frame
+    a = _compose(start, (fx, fy, fb))  # type: ignore[arg-type]
+    b = _compose(goal, (fx, fy, fb))  # type: ignore[arg-type]
+    canon = s.mod.shortest_path(a, b, s.cf.radius)
+    return float(canon.length) / float(s.cf.speed)
+
+
+def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Path:
+    """The optimal path from a new start (and goal), continued from a known optimal path.
+
+    Newton's method on the square Lagrange system of ``path``'s word (references §3.2:
+    ``end(t) = goal`` and ``A(t) μ = 1``, unknowns the durations and the multiplier),
+    started from the path's durations and multiplier; then the exact maximum condition
+    (references §2.3); then the competitors: for a Dubins or Reeds–Shepp car (up to
+    frame, radius and speed) the closed form's optimum over all words, for other systems
+    the words met on the way (those :func:`nearby` saw optimal or continued on earlier
+    calls of the chain), and the full certified search (:func:`ksynth.shortest_path`)
+    wherever the continuation fails (Newton does not converge, a segment vanishes, or the
+    maximum condition fails).
+
+    Parameters
+    ----------
+    path : Path
+        An optimal planar path (from :func:`ksynth.shortest_path`, or from an earlier
+        :func:`nearby`, which also remembers its multiplier and competitors).
+    start : array_like, shape (3,)
+        The new start ``(x, y, θ)``.
+    goal : array_like, shape (3,), optional
+        The new goal; default the end of ``path``.
+
+    Returns
+    -------
+    Path
+        The optimal path from ``start`` to ``goal``. ``meta["same_region"]`` is True when
+        ``path``'s word stayed optimal (its continuation is returned), False otherwise;
+        then ``meta["crossed"]`` is a dict ``{"kind": "cut" | "jump" | "degenerate",
+        "sides": (old word, new word)}`` (the kind judged from the one step: see
+        :func:`boundary_along` for located, typed curves). ``meta["mu"]`` is the
+        multiplier ``(k1, k2, λ3)`` in the new start's frame (NaN for fewer than three
+        segments), ``meta["method"]`` ``"nearby"`` for a continued path, else that of the
+        answer's solver.
+
+    Raises
+    ------
+    UnknownControlError
+        ``path`` is not a :class:`~ksynth.Path`.
+    DimensionMismatchError
+        ``path``'s system is not planar.
+    ShapeError, NonFiniteError
+        ``start`` or ``goal`` is not a finite pose of shape (3,).
+    UnreachableGoalError, NoMinimizerError
+        From the full search, where it runs and no shortest path exists.
+
+    Examples
+    --------
+    >>> import ksynth
+    >>> car = ksynth.systems.dubins()
+    >>> p = ksynth.shortest_path(car, (-3.0, -1.5, 0.0), (0, 0, 0))
+    >>> q = ksynth.nearby(p, (-3.0, -1.49, 0.0))
+    >>> q.word, q.meta["same_region"], round(q.length, 10)
+    ('LSR', True, 3.3825223047)
+    """
+    _check_path(path)
+    st = _pose(start, "start")
+    s = _sys(path.system)
+    state = _state_of(s, path)
+    gl = state.goal if goal is None else _pose(goal, "goal")
+    g = _relative(st, gl)
+    cur = state.cur
+    if cur.n == 0:  # the empty path: nothing to continue
+        return _fallback(s, state, st, gl, None, None)
+    w, out = _continue(s, cur, g)
+    ok = _converged(out, g) and not _vanished(out)
+    if s.cf is not None:
+        best = _closed_form_length(s, st, gl)
+        if ok and out[3] <= best + TIE_RTOL * (1.0 + best):
+            meta = {"method": "nearby", "same_region": True, "crossed": None,
+                    "mu": w.mu.tolist(), "margin": float(out[1])}  # fmt: skip
+            p = _path(s, st, w, meta)
+            _remember(p, _State(st, gl, w))
+            return p
+        return _fallback(s, state, st, gl, w if ok else None, out)
+    if not (ok and _certified(out)):
+        return _fallback(s, state, st, gl, w if ok else None, out)
+    # competitors met on the way
+    comps: list[_Word] = []
+    best_w, best_T = w, float(out[3])
+    for c in state.competitors:
+        cw, co = _continue(s, c, g)
+        if _converged(co, g) and not _vanished(co) and _certified(co):
+            comps.append(cw)
+            if co[3] < best_T - TIE_RTOL * (1.0 + best_T):
+                best_w, best_T = cw, float(co[3])
+    if best_w is w:
+        meta = {"method": "nearby", "same_region": True, "crossed": None,
+                "mu": w.mu.tolist(), "margin": float(out[1])}  # fmt: skip
+        p = _path(s, st, w, meta)
+        _remember(p, _State(st, gl, w, comps))
+        return p
+    others = [c for c in comps if c is not best_w] + [w]
+    meta = {"method": "nearby", "same_region": False,
+            "crossed": {"kind": "cut", "sides": (_word_name(s, cur.word),
+                                                  _word_name(s, best_w.word))},
+            "mu": best_w.mu.tolist(), "margin": float("nan")}  # fmt: skip
+    p = _path(s, st, best_w, meta)
+    _remember(p, _State(st, gl, best_w, others[:MAX_COMPETITORS]))
+    return p
+
+
+def _fallback(
+    s: _Sys,
+    state: _State,
+    st: tuple[float, float, float],
+    gl: tuple[float, float, float],
+    cont: _Word | None,
+    out: Array | None,
+) -> Path:
+    """The full answer (closed form or certified search) where the word did not stay."""
+    from ..solve import shortest_path
+
+    p = shortest_path(s.system, st, gl)
+    new = _word_of(s, p)
+    old = state.cur
+    same = new.word.shape == old.word.shape and bool(np.all(new.word == old.word))
+    kind = None
+    if not same:
+        T = p.length
+        if out is None or cont is None:
+            # Newton did not converge: the word stopped existing, or a segment went
+            # through zero (clipped there)
+            kind = "degenerate" if out is not None and _vanished(out) else "jump"
+        elif _vanished(out):
+            kind = "degenerate"
+        else:
+            Tc = float(out[3])
+            gap = abs(Tc - T)
+            step = math.hypot(st[0] - state.start[0], st[1] - state.start[1]) + abs(
+                _wrap(st[2] - state.start[2])
+            ) * (1.0 + math.hypot(st[0], st[1]))
+            lip = 4.0 * (1.0 + float(np.nan_to_num(np.abs(old.mu).max())))
+            kind = "jump" if gap > lip * step / s.scale + 1e-6 * (1.0 + T) else "cut"
+            if not _certified(out) and kind == "cut":
+                kind = "degenerate"  # the old word's maximum condition failed: a segment is born
+    meta = p._meta
+    meta["same_region"] = same
+    meta["crossed"] = (
+        None
+        if same
+        else {"kind": kind, "sides": (_word_name(s, old.word), _word_name(s, new.word))}
+    )
+    meta["mu"] = new.mu.tolist()
+    comps: list[_Word] = []
+    if s.cf is None:
+        if cont is not None and not same and out is not None and _certified(out):
+            comps.append(cont)
+        comps.extend(state.competitors)
+    _remember(p, _State(st, gl, new, comps[:MAX_COMPETITORS]))
+    return p
+
+
+# ---------------------------------------------------------------------------------------
+# boundary_along
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Boundary:
+    """The first change of the optimal word along a ray (:func:`boundary_along`).
+
+    Attributes
+    ----------
+    found : bool
+        Whether the word changes within ``max_distance``; the other fields below are
+        ``None`` (or NaN) when it does not.
+    s : float
+        Parameter of the point on the ray ``start + s · direction`` (NaN if not found).
+    point : ndarray, shape (3,) or None
+        ``start + s · direction`` (world frame), located to ``1e-10 (1 + |point|)`` in
+        ``s · |direction|``.
+    kind : {"cut", "jump", "degenerate"} or None
+        As the curves of :func:`ksynth.synthesis` (references §5.1): a cut has equal
+        lengths and different optimal paths on the two sides, a jump a discontinuous
+        optimal length, a degenerate curve the same path on both sides (a segment
+        vanishes).
+    sides : tuple of two frozensets of str, or None
+        The optimal word or tie class before the point (the start's side) and after it,
+        in the word names of :attr:`ksynth.SynthesisMap.words` (the closed form's table
+        for Dubins and Reeds–Shepp cars, :func:`ksynth.path.format_word` otherwise).
+    words : tuple of two str, or None
+        A representative word of each side.
+    tangent : ndarray, shape (2,) or None
+        Unit tangent of the curve in the orientation slice of the point (world axes):
+        perpendicular to ``k_a - k_b`` for a cut (references §2.9), else the line through
+        the curve's points on two parallel rays.
+    lengths : tuple of two float, or None
+        Both sides' optimal lengths (times) at the point (limits from each side).
+    multipliers : tuple of two ndarray (3,), or None
+        Both sides' PMP multipliers ``(k1, k2, c)`` at the point, in the goal frame (the
+        synthesis convention: goal at the origin with heading 0), as
+        :class:`ksynth.synthesis.Side`; NaN where not unique.
+    max_distance : float
+        The length of the ray searched (in ``s``).
+    evaluations : int
+        Start poses at which word lengths were evaluated (closed forms) or Newton
+        continuations run.
+    searches : int
+        Full certified searches run (systems without a closed form).
+    """
+
+    found: bool
+    s: float
+    point: Array | None = field(repr=False)
+    kind: str | None
+    sides: tuple[frozenset[str], frozenset[str]] | None
+    words: tuple[str, str] | None = field(repr=False)
+    tangent: Array | None = field(repr=False)
+    lengths: tuple[float, float] | None
+    multipliers: tuple[Array, Array] | None = field(repr=False)
+    max_distance: float = field(repr=False, default=float("nan"))
+    evaluations: int = field(repr=False, default=0)
+    searches: int = field(repr=False, default=0)
+
+
+def _ray_args(
+    system: Any, start: Any, direction: Any, goal: Any, max_distance: Any
+) -> tuple[System, Array, Array, Array, float | None]:
+    from .. import _validate
+    from ..errors import NonPositiveError
+
+    if not isinstance(system, System):
+        raise UnknownControlError(f"system must be a ksynth.System, got {system!r}")
+    if system.dim != 2:
+        raise DimensionMismatchError(
+            f"boundary_along handles planar systems; system {system.name!r} is {system.dim}-D"
+        )
+    st = np.array(_pose(start, "start"))
+    gl = np.array(_pose(goal, "goal"))
+    d = _validate.finite(direction, "direction")
+    if d.shape not in ((2,), (3,)):
+        raise ShapeError(f"direction must have shape (2,) (x, y) or (3,) (x, y, θ), got {d.shape}")
+    if d.shape == (2,):
+        d = np.array([d[0], d[1], 0.0])
+    if not np.any(d != 0):
+        raise DomainError(f"direction must not be zero, got {d.tolist()}")
+    md = None
+    if max_distance is not None:
+        m = _validate.positive(max_distance, "max_distance")
+        if m.shape != ():
+            raise ShapeError(f"max_distance must be a number, got shape {m.shape}")
+        md = float(m)
+        if not md > 0:  # pragma: no cover - positive() already refuses
+            raise NonPositiveError(f"max_distance must be > 0, got {md}")
+    return system, st, d.astype(np.float64), gl, md
+
+
+def _to_goal_frame(st: Array, d: Array, gl: Array) -> tuple[Array, Array]:
+    """Start and direction in the goal frame (goal at the origin with heading 0)."""
+    c, s = math.cos(gl[2]), math.sin(gl[2])
+    dx, dy = st[0] - gl[0], st[1] - gl[1]
+    p0 = np.array([c * dx + s * dy, -s * dx + c * dy, st[2] - gl[2]])
+    d0 = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
+    return p0, d0
+
+
+def _from_goal_frame_vec(v: Array, gl: Array) -> Array:
+    c, s = math.cos(gl[2]), math.sin(gl[2])
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def boundary_along(
+    system: System,
+    start: ArrayLike,
+    direction: ArrayLike,
+    *,
+    goal: ArrayLike = (0.0, 0.0, 0.0),
+    max_distance: float | None = None,
+) -> Boundary:
+    """The first point along ``start + s · direction`` where the optimal word changes.
+
+    The optimal word at ``start`` is followed along the ray by continuation and the first
+    change is located by bisection on what changed — not by sampling a grid:
+
+    * **Dubins and Reeds–Shepp cars** (up to frame, radius and speed): every word's
+      exact closed-form length is known, so a change is a competitor catching up or the
+      word ceasing to exist. Steps are bounded by the smallest gap to a competitor
+      (lengths are Lipschitz in the start while a word exists) and by ``max_distance /
+      64``; a change is located by bisection on the sign of the gap (cut and jump
+      curves), and on a degenerate curve (where the gap vanishes to high order) by
+      bisection on the vanishing segment's duration, which crosses zero linearly.
+    * **Other systems**: the word is continued by Newton's method on its Lagrange system
+      (as :func:`nearby`) with the exact maximum condition; a change is the continuation
+      failing (no convergence, a vanishing segment, the maximum condition violated) or a
+      known competitor catching up. A full certified search at the end of the walk checks
+      for a word that was never met (a cut curve into it); that word is then followed
+      back to the point where it ties or stops existing. The side beyond the point comes
+      from a full search just past it.
+
+    Parameters
+    ----------
+    system : System
+        A planar system.
+    start : array_like, shape (3,)
+        ``(x, y, θ)``; the ray's origin.
+    direction : array_like, shape (2,) or (3,)
+        ``(dx, dy)`` (θ fixed: the ray stays in the orientation slice) or
+        ``(dx, dy, dθ)``; not zero. Not normalised: ``s`` is in its units.
+    goal : array_like, shape (3,)
+        The goal pose (default the origin with heading 0, the synthesis convention).
+    max_distance : float, optional
+        Largest ``s`` searched (default: ``max(4, 2 |p|) · ℓ / |direction|``, with ``|p|``
+        the start's distance to the goal and ``ℓ`` the system's length unit, the fastest
+        point speed over the fastest rotation rate).
+
+    Returns
+    -------
+    Boundary
+        ``found=False`` if the word does not change within ``max_distance``.
+
+    Raises
+    ------
+    UnknownControlError, DimensionMismatchError
+        ``system`` is not a planar :class:`~ksynth.System`.
+    ShapeError, NonFiniteError
+        A bad ``start``, ``goal``, ``direction`` or ``max_distance``.
+    DomainError
+        A zero ``direction`` (``NonPositiveError``, a subclass, for ``max_distance <= 0``).
+    UnreachableGoalError, NoMinimizerError
+        (systems without a closed form) No shortest path from ``start``.
+
+    Examples
+    --------
+    >>> import ksynth
+    >>> b = ksynth.boundary_along(ksynth.systems.dubins(), (-1.5, -4.0, 0.0), (0.0, 1.0))
+    >>> b.kind, sorted(b.sides[0]), sorted(b.sides[1]), round(b.point[1], 9)
+    ('jump', ['LSR'], ['LRL', 'RLR'], -3.322875656)
+    """
+    system, st, d, gl, md = _ray_args(system, start, direction, goal, max_distance)
+    s = _sys(system)
+    p0, d0 = _to_goal_frame(st, d, gl)
+    dn = float(np.linalg.norm(d[:2]) + abs(d[2]) * s.scale)
+    if md is None:
+        md = max(4.0, 2.0 * math.hypot(p0[0], p0[1]) / s.scale) * s.scale / dn
+    if s.cf is not None:
+        return _along_closed_form(s, st, d, gl, p0, d0, md)
+    return _along_generic(s, st, d, gl, p0, d0, md)
+
+
+# -- closed forms ------------------------------------------------------------------------
+#: Points per batch of the closed-form walk, and per round of its bisection (6 bits a round).
+_BATCH = 16
+_ROUND = 64
+
+
+class _CFRay:
+    """Word lengths of a closed form along a ray in the goal frame (internal)."""
+
+    def __init__(self, s: _Sys, p0: Array, d0: Array):
+        from .oracle import ClosedForm
+
+        self.oracle = ClosedForm.for_system(s.system)
+        self.p0, self.d0 = p0, d0
+        self.evaluations = 0
+
+    def at(self, ss: Array) -> tuple[Array, Array]:
+        """Lengths ``(n, W)`` and signed segments ``(n, W, K)`` at parameters ``ss (n,)``."""
+        pts = self.p0[None, :] + np.asarray(ss, dtype=float)[:, None] * self.d0[None, :]
+        self.evaluations += len(pts)
+        return self.oracle.lengths_segments(pts)
+
+
+def _good(lens: Array, inside: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """Whether the tie class ``inside`` (W,) is still optimal and still tied, per row."""
+    a = np.where(inside, lens, np.inf)
+    b = np.where(inside, np.inf, lens)
+    amin, amax = a.min(axis=1), np.where(inside, lens, -np.inf).max(axis=1)
+    fin = np.isfinite(amin)
+    with np.errstate(invalid="ignore"):
+        tie = amax - amin <= TIE_RTOL * (1.0 + amin)
+    return fin & (b.min(axis=1) > amin) & tie
+
+
+def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, int]:
+    """Shrink ``[lo, hi]`` (``pred(lo)`` True, ``pred(hi)`` False) to width ``tol``.
+
+    ``pred`` maps an array of parameters to booleans; each round evaluates
+    ``_ROUND - 1`` interior points (so 6 bits per round: the cost of a round is mostly
+    the call). Returns the bracket and the number of points evaluated.
+    """
+    used = 0
+    frac = np.linspace(0.0, 1.0, _ROUND + 1)[1:-1]
+    for _ in range(40):
+        if hi - lo <= tol:
+            break
+        ss = lo + (hi - lo) * frac
+        ok = np.asarray(pred(ss), dtype=bool)
+        used += len(ss)
+        bad = np.flatnonzero(~ok)
+        if len(bad):
+            j = int(bad[0])
+            hi = float(ss[j])
+            if j > 0:
+                lo = float(ss[j - 1])
+        else:
+            lo = float(ss[-1])
+    return lo, hi, used
+
+
+def _tie_class(lens_row: Array) -> NDArray[np.bool_]:
+    from .curves import tied
+
+    return np.asarray(tied(lens_row[None])[0], dtype=bool)
+
+
+def _along_closed_form(
+    s: _Sys, st: Array, d: Array, gl: Array, p0: Array, d0: Array, md: float
+) -> Boundary:
+    from .curves import JUMP_RTOL, MIN_NORMAL
+
+    ray = _CFRay(s, p0, d0)
+    orc = ray.oracle
+    words = np.array(orc.words)
+    lens0, _ = ray.at(np.array([0.0]))
+    inside = _tie_class(lens0[0])
+    if not np.isfinite(lens0[0]).any():  # pragma: no cover - every closed form has a word
+        raise DomainError("no word of the closed form reaches the goal")
+
+    def pred(ss: Array) -> NDArray[np.bool_]:
+        return _good(ray.at(ss)[0], inside)
+
+    size = 1.0 + float(np.linalg.norm(p0[:2])) + s.scale
+    dn = float(np.linalg.norm(d0[:2]) + abs(d0[2]) * s.scale)
+    h_max = md / 64.0
+    h_min = md / 4096.0
+    h = h_max
+    lo = 0.0
+    hi = math.nan
+    prev_gap = None
+    while lo < md:
+        ss = np.minimum(lo + h * np.arange(1, _BATCH + 1), md)
+        lens, _ = ray.at(ss)
+        ok = _good(lens, inside)
+        bad = np.flatnonzero(~ok)
+        if len(bad):
+            j = int(bad[0])
+            hi = float(ss[j])
+            if j > 0:
+                lo = float(ss[j - 1])
+            break
+        # the next step: half the smallest gap to a competitor over its observed slope
+        a = np.where(inside, lens, np.inf).min(axis=1)
+        b = np.where(inside, np.inf, lens).min(axis=1)
+        gap = b - a
+        fin = np.isfinite(gap)
+        if fin.any():
+            g = gap[fin]
+            slope = float(np.abs(np.diff(g)).max() / h) if len(g) > 1 else 0.0
+            if prev_gap is not None and math.isfinite(prev_gap):
+                slope = max(slope, abs(prev_gap - float(g[0])) / h)
+            slope = max(slope, 2.0 * dn)
+            h = min(h_max, max(h_min, 0.5 * float(g[-1]) / slope))
+            prev_gap = float(g[-1])
+        else:
+            h = h_max
+        lo = float(ss[-1])
+    if not math.isfinite(hi):
+        return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
+                        ray.evaluations, 0)  # fmt: skip
+    tol = 1e-12 * size / max(dn, 1e-300)
+    lo, hi, _ = _bisect(pred, lo, hi, tol)
+    # the two sides at the point
+    la, sa = ray.at(np.array([lo]))
+    lb, sb = ray.at(np.array([hi]))
+    wa = int(np.argmin(np.where(inside, la[0], np.inf)))
+    wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
+    if not (lb[0, wb] <= lb[0].min() + TIE_RTOL * (1.0 + lb[0].min())):  # pragma: no cover
+        wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
+    Ta, Tb = float(la[0, wa]), float(lb[0].min())
+    if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
+        kind = "jump"
+    else:
+        same = orc.same_path(np.array([wa]), sa[:, wa], np.array([wb]), sb[:, wb])[0]
+        kind = "degenerate" if same else "cut"
+    s_star = 0.5 * (lo + hi)
+    if kind == "degenerate":
+        s_star, lo, hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
+        la, sa = ray.at(np.array([lo]))
+        lb, sb = ray.at(np.array([hi]))
+        Ta, Tb = float(la[0, wa]), float(lb[0, wb])
+    # side labels: the tie class beyond the point, far enough out that the tie tolerance
+    # resolves it (on a degenerate curve the two sides' lengths agree to high order)
+    eps = np.array([1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2]) * s.scale / dn
+    from .curves import tied
+
+    labs = np.asarray(tied(ray.at(hi + eps)[0]), dtype=bool)
+    side_b = labs[-1]
+    for lab in labs:
+        if not np.any(lab & inside):
+            side_b = lab
+            break
+    sides = (frozenset(words[inside].tolist()), frozenset(words[side_b].tolist()))
+    # multipliers of both sides (goal frame) and the tangent
+    pa = p0 + lo * d0
+    pb = p0 + hi * d0
+    ia, da = orc.slots(np.array([wa]), sa[:, wa])
+    ib, db = orc.slots(np.array([wb]), sb[:, wb])
+    mua = _goal_frame_mu(s, pa, ia[0], da[0])
+    mub = _goal_frame_mu(s, pb, ib[0], db[0])
+    p_star = p0 + s_star * d0
+    tangent = None
+    dk = mua[:2] - mub[:2]
+    if kind == "cut" and np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= MIN_NORMAL:
+        tangent = np.array([-dk[1], dk[0]]) / np.linalg.norm(dk)
+    else:
+        tangent = _tangent_by_lines(ray, orc, p_star, d0, inside, kind, wa, wb, s.scale, size)
+    if tangent is not None:
+        tangent = _from_goal_frame_vec(tangent, gl)
+    return Boundary(
+        True, float(s_star), st + s_star * d, kind, sides,
+        (str(words[wa]), str(words[wb])), tangent, (Ta, Tb), (mua, mub), md,
+        ray.evaluations, 0,
+    )  # fmt: skip
+
+
+def _goal_frame_mu(s: _Sys, p: Array, idx: NDArray[np.intp], dur: Array) -> Array:
+    """PMP multiplier ``(k1, k2, c)`` (goal frame) of the path ``idx, dur`` from start ``p``.
+
+    From ``A(t) μ = 1`` in the start's frame (:func:`_nearby_kernels.lagrange_mu`), moved to
+    the goal frame: ``k = R(θ) k'``, ``c = λ3 - (k1 y - k2 x)``. NaN if not unique.
+    """
+    keep = (idx >= 0) & (dur > 0)
+    word = np.ascontiguousarray(idx[keep], dtype=np.int64)
+    d = np.ascontiguousarray(dur[keep], dtype=np.float64)
+    mu = np.full(3, np.nan)
+    if len(word) >= 3:
+        _kern().lagrange_mu(s.tw, word, d, len(word), mu)
+    return _mu_to_goal_frame(mu, p)
+
+
+def _mu_to_goal_frame(mu: Array, p: Array) -> Array:
+    c, sn = math.cos(p[2]), math.sin(p[2])
+    k1 = c * mu[0] - sn * mu[1]
+    k2 = sn * mu[0] + c * mu[1]
+    return np.array([k1, k2, mu[2] - (k1 * p[1] - k2 * p[0])])
+
+
+def _seg_sign(orc: Any, w: int, slot: int, lens: Array, segs: Array, ref: float) -> Array:
+    """Whether slot ``slot`` of word ``w`` exists on the side of ``ref`` (its sign there)."""
+    if orc.gear:  # Reeds–Shepp: signed segments cross zero
+        v = segs[:, w, slot]
+        return np.isfinite(lens[:, w]) & (np.sign(v) == np.sign(ref)) & (v != 0)
+    r = orc.segment_root(np.full(len(lens), w), segs[:, w], lens[:, w], np.full(len(lens), slot))
+    return r > 0
+
+
+def _refine_vanishing(
+    ray: _CFRay, s0: float, wa: int, wb: int, sa: Array, sb: Array, dn: float, scale: float,
+    size: float,
+) -> tuple[float, float, float]:  # fmt: skip
+    """Relocate a degenerate point on the vanishing segment's duration (crosses zero linearly).
+
+    The segment shortest at the point (of either side's word) is followed: bracketed on
+    ``[s0 - δ, s0 + δ]`` and bisected; the point moves to where it vanishes. Returns
+    ``(s, lo, hi)``; the input point where no bracket is found.
+    """
+    orc = ray.oracle
+    cnt = orc.slot_count(np.array([wa, wb]))
+    best = (np.inf, wa, 0, 0.0)
+    for w, seg, n in ((wa, sa, cnt[0]), (wb, sb, cnt[1])):
+        v = np.abs(seg[0, w, :n])
+        k = int(np.argmin(v))
+        if v[k] < best[0]:
+            best = (float(v[k]), w, k, float(seg[0, w, k]))
+    _, w, k, ref = best
+    if ref == 0.0:
+        return s0, s0, s0
+    delta = 1e-4 * scale / dn
+    ss = s0 + delta * np.linspace(-1.0, 1.0, 33)
+    lens, segs = ray.at(ss)
+    has = _seg_sign(orc, w, k, lens, segs, ref)
+    change = np.flatnonzero(has[:-1] != has[1:])
+    if not len(change):
+        return s0, s0, s0
+    j = int(change[np.argmin(np.abs(ss[change] - s0))])
+    first = bool(has[j])  # whether the segment exists below the sign change
+
+    def pred(x: Array) -> NDArray[np.bool_]:
+        lz, sz = ray.at(x)
+        return _seg_sign(orc, w, k, lz, sz, ref) == first
+
+    lo, hi, _ = _bisect(pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn)
+    return (lo if first else hi), lo, hi
+
+
+def _tangent_by_lines(
+    ray: _CFRay, orc: Any, p: Array, d0: Array, inside: NDArray[np.bool_], kind: str, wa: int,
+    wb: int, scale: float, size: float,
+) -> Array | None:  # fmt: skip
+    """The curve's tangent from its crossings of two lines parallel to the ray (θ fixed)."""
+    u = d0[:2].copy()
+    if np.linalg.norm(u) == 0:
+        u = np.array([1.0, 0.0])
+    u = u / np.linalg.norm(u)
+    nrm = np.array([-u[1], u[0]])
+    eta = 1e-4 * scale
+    pts = []
+    for sgn in (-1.0, 1.0):
+        q0 = np.array([p[0] + sgn * eta * nrm[0], p[1] + sgn * eta * nrm[1], p[2]])
+        line = _CFRay.__new__(_CFRay)
+        line.oracle, line.p0, line.d0, line.evaluations = orc, q0, np.array([u[0], u[1], 0.0]), 0
+        ts = 20 * eta * np.linspace(-1.0, 1.0, 41)
+        good = _good(line.at(ts)[0], inside)
+        ray.evaluations += len(ts)
+        change = np.flatnonzero(good[:-1] != good[1:])
+        if not len(change):
+            return None
+        j = int(change[np.argmin(np.abs(ts[change]))])
+        first = bool(good[j])
+
+        def pred(x: Array, line: _CFRay = line, first: bool = first) -> NDArray[np.bool_]:
+            return _good(line.at(x)[0], inside) == first
+
+        lo, hi, used = _bisect(pred, float(ts[j]), float(ts[j + 1]), 1e-13 * size)
+        t_c = 0.5 * (lo + hi)
+        if kind == "degenerate":  # on the vanishing segment (the gap is flat there)
+            _, sa = line.at(np.array([lo]))
+            _, sb = line.at(np.array([hi]))
+            t_c, _, _ = _refine_vanishing(line, t_c, wa, wb, sa, sb, 1.0, scale, size)
+        ray.evaluations += used + line.evaluations
+        pts.append(q0[:2] + t_c * u)
+    t = pts[1] - pts[0]
+    nt = float(np.linalg.norm(t))
+    return t / nt if nt > 0 else None
+
+
+# -- systems without a closed form -------------------------------------------------------
+#: Tolerances of the generic walk (tighter than :func:`nearby`'s, so that the point where
+#: a segment vanishes or a control starts to exceed ``H`` is located to ~1e-11).
+_WALK_SEG = 1e-12
+_WALK_MARGIN = 1e-10
+_WALK_LAG = 1e-8
+
+
+class _GenRay:
+    """Newton continuation of words along a ray in the goal frame (internal)."""
+
+    def __init__(self, s: _Sys, p0: Array, d0: Array):
+        self.s, self.p0, self.d0 = s, p0, d0
+        self.evaluations = 0
+        self.searches = 0
+
+    def goal(self, sv: float) -> tuple[float, float, float]:
+        """The goal (the origin) seen from the start ``p(sv)``: ``p(sv)⁻¹``."""
+        p = self.p0 + sv * self.d0
+        return _relative((float(p[0]), float(p[1]), float(p[2])), (0.0, 0.0, 0.0))
+
+    def cont(self, w: _Word, sv: float) -> tuple[_Word, Array, bool]:
+        """``w`` continued to ``p(sv)``; whether it converged with every segment > 0 and
+        satisfies the maximum condition."""
+        g = self.goal(sv)
+        nw, out = _continue(self.s, w, g)
+        self.evaluations += 1
+        ok = (
+            _converged(out, g)
+            and out[4] > _WALK_SEG * (1.0 + out[3])
+            and (nw.n < 3 or (out[1] <= _WALK_MARGIN and out[2] <= _WALK_LAG))
+        )
+        return nw, out, ok
+
+    def search(self, sv: float) -> tuple[Path, _Word]:
+        from ..solve import shortest_path
+
+        p = self.p0 + sv * self.d0
+        self.searches += 1
+        path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0))
+        return path, _word_of(self.s, path)
+
+
+def _follow(
+    ray: _GenRay, w: _Word, s0: float, s1: float, rivals: list[tuple[float, _Word]]
+) -> tuple[float, float, _Word, list[tuple[float, _Word]]]:
+    """Follow ``w`` from ``s0`` (where it holds) towards ``s1`` until it fails or a rival
+    is shorter. Returns ``(lo, hi, state at lo, states)``: ``hi = nan`` if it held to
+    ``s1``, else ``[lo, hi]`` brackets the change to ~1e-12 of the ray's scale. ``rivals``
+    are ``(s, word state)`` of other words, continued along (dropped when they fail)."""
+    span = s1 - s0
+    h = span / 16.0
+    cur, at = w, s0
+    states = [(s0, w)]
+    riv = list(rivals)
+
+    def holds(sv: float, base: _Word) -> tuple[bool, _Word, list[tuple[float, _Word]]]:
+        nw, out, ok = ray.cont(base, sv)
+        if not ok:
+            return False, nw, riv
+        T = float(out[3])
+        keep = []
+        for _rs, rw in riv:
+            cw, co, cok = ray.cont(rw, sv)
+            if cok:
+                keep.append((sv, cw))
+                if co[3] < T - TIE_RTOL * (1.0 + T):
+                    return False, nw, riv
+        return True, nw, keep
+
+    tol = 1e-12 * (abs(s0) + abs(s1) + 1.0)
+    while True:
+        nxt = s0 + min(abs(at - s0) + abs(h), abs(span)) * (1 if span > 0 else -1)
+        ok, nw, keep = holds(nxt, cur)
+        if ok:
+            cur, at, riv = nw, nxt, keep
+            states.append((at, cur))
+            if nxt == s1:
+                return at, math.nan, cur, states
+            h = min(2.0 * h, span / 4.0)
+            continue
+        # bisect [at, nxt]: the state moves with the good end
+        lo, hi = at, nxt
+        while abs(hi - lo) > tol:
+            mid = 0.5 * (lo + hi)
+            ok, nw, keep = holds(mid, cur)
+            if ok:
+                lo, cur, riv = mid, nw, keep
+                states.append((lo, cur))
+            else:
+                hi = mid
+        # a change, or only Newton's reach (then the tiny step converges): go on
+        ok, nw, keep = holds(hi, cur)
+        if not ok:
+            return lo, hi, cur, states
+        cur, at, riv = nw, hi, keep
+        states.append((at, cur))
+        h = max(abs(h) / 8.0, 1e-9 * abs(span))
+
+
+def _same(a: _Word, b: _Word) -> bool:
+    from .oracle import SAME_PATH_TOL
+
+    wa, da = _reduce(a.word, a.dur, SAME_PATH_TOL)
+    wb, db = _reduce(b.word, b.dur, SAME_PATH_TOL)
+    return bool(
+        len(wa) == len(wb) and np.all(wa == wb) and np.all(np.abs(da - db) <= SAME_PATH_TOL)
+    )
+
+
+def _along_generic(
+    s: _Sys, st: Array, d: Array, gl: Array, p0: Array, d0: Array, md: float
+) -> Boundary:
+    from .curves import JUMP_RTOL, MIN_NORMAL
+
+    ray = _GenRay(s, p0, d0)
+    _, A = ray.search(0.0)
+    lo, hi, wlo, states = _follow(ray, A, 0.0, md, [])
+    # a word never met: the full search at the end of the walk
+    end = lo if math.isfinite(hi) else md
+    wend = wlo
+    _, B = ray.search(end)
+    Tend = float(wend.dur.sum())
+    Tb = float(B.dur.sum())
+    cut_from_b = False
+    if Tb < Tend - 1e-9 * (1.0 + Tend) and not _same(B, wend):
+        # follow B back towards the start until it is no longer the shorter one
+        def cmp_at(sv: float, bw: _Word) -> tuple[bool, _Word]:
+            nb, ob, okb = ray.cont(bw, sv)
+            if not okb:
+                return False, nb
+            base = min(states, key=lambda t: abs(t[0] - sv))[1]
+            _na, oa, oka = ray.cont(base, sv)
+            return (not oka) or ob[3] < oa[3], nb
+
+        b_lo, b_hi, bcur = end, 0.0, B  # b_lo: B shorter there; b_hi: not (or at 0)
+        step = end / 16.0
+        at = end
+        found_hi = False
+        while at > 0.0:
+            nxt = max(0.0, at - step)
+            ok, nb = cmp_at(nxt, bcur)
+            if ok:
+                at, bcur = nxt, nb
+                step = min(2.0 * step, end / 4.0)
+                continue
+            b_lo, b_hi, found_hi = at, nxt, True
+            break
+        if found_hi:
+            tol = 1e-12 * (abs(end) + 1.0)
+            while abs(b_lo - b_hi) > tol:
+                mid = 0.5 * (b_lo + b_hi)
+                ok, nb = cmp_at(mid, bcur)
+                if ok:
+                    b_lo, bcur = mid, nb
+                else:
+                    b_hi = mid
+            lo, hi = b_hi, b_lo
+            wlo = min(states, key=lambda t: abs(t[0] - lo))[1]
+            wlo, _, _ = ray.cont(wlo, lo)
+            cut_from_b = True
+            wb_state = bcur
+    if not math.isfinite(hi):
+        return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
+                        ray.evaluations, ray.searches)  # fmt: skip
+    dn = float(np.linalg.norm(d0[:2]) + abs(d0[2]) * s.scale)
+    if not cut_from_b:
+        eps = 1e-7 * s.scale / dn
+        _, wb_state = ray.search(hi + eps)
+        # bring it back to hi where it continues (the limit from beyond)
+        back, ob, _ = ray.cont(wb_state, hi)
+        if _converged(ob, ray.goal(hi)):
+            wb_state = back
+    s_star = 0.5 * (lo + hi)
+    Ta = float(wlo.dur.sum())
+    Tb = float(wb_state.dur.sum())
+    if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)) + 1e-6 * s.scale:
+        kind = "jump"
+    elif _same(wlo, wb_state):
+        kind = "degenerate"
+    else:
+        kind = "cut"
+    pa = p0 + lo * d0
+    pb = p0 + hi * d0
+    mua = _mu_to_goal_frame(wlo.mu, pa)
+    mub = _mu_to_goal_frame(wb_state.mu, pb)
+    tangent = None
+    dk = mua[:2] - mub[:2]
+    if kind == "cut" and np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= MIN_NORMAL:
+        tangent = _from_goal_frame_vec(np.array([-dk[1], dk[0]]) / np.linalg.norm(dk), gl)
+    name_a, name_b = _word_name(s, wlo.word), _word_name(s, wb_state.word)
+    return Boundary(
+        True, float(s_star), st + s_star * d, kind, (frozenset({name_a}), frozenset({name_b})),
+        (name_a, name_b), tangent, (Ta, Tb), (mua, mub), md, ray.evaluations, ray.searches,
+    )  # fmt: skip
