@@ -259,10 +259,11 @@ def run_block(store: str, plan: Plan, block: tuple[int, int, int]) -> dict[str, 
     try:
         os.link(tmp, mk)  # atomic; fails if another run completed the block meanwhile
     except FileExistsError:
-        pass
+        _log(store, f"duplicate {cid} {os.getpid()}")
+    else:
+        _log(store, f"done {cid} {os.getpid()}")
     finally:
         os.unlink(tmp)
-    _log(store, f"done {cid} {os.getpid()}")
     return {"id": cid, "skipped": False, "seconds": time.perf_counter() - t0}
 
 

@@ -32,6 +32,7 @@ import math
 import os
 import sys
 import time
+import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -336,16 +337,18 @@ def _finalize(store: FsPath, plan: _st.Plan) -> None:
     words = tuple(sorted({w for b in blocks for w in _st.block_words(store, b)["words"]}))
     full = _template(plan, words)
     extra = full[["optimal_word", "tied"]]
-    extra.to_zarr(store, mode="a", compute=False, zarr_format=2, consolidated=False,
-                  encoding=_encoding(extra))  # fmt: skip
-    g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
-    for b in blocks:
-        staged = _st.block_words(store, b)
-        word, tied = _st.remap_words(staged["words"], staged["word"], staged["tied"], words)
-        reg = plan.region(b)
-        _st.put(g, "optimal_word", reg, word)
-        _st.put(g, "tied", reg, tied)
-    zarr.consolidate_metadata(str(store), zarr_format=2)
+    with warnings.catch_warnings():  # zarr notes the .ksynth folder, which it does not know
+        warnings.filterwarnings("ignore", message="Object at .ksynth is not recognized")
+        extra.to_zarr(store, mode="a", compute=False, zarr_format=2, consolidated=False,
+                      encoding=_encoding(extra))  # fmt: skip
+        g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
+        for b in blocks:
+            staged = _st.block_words(store, b)
+            word, tied = _st.remap_words(staged["words"], staged["word"], staged["tied"], words)
+            reg = plan.region(b)
+            _st.put(g, "optimal_word", reg, word)
+            _st.put(g, "tied", reg, tied)
+        zarr.consolidate_metadata(str(store), zarr_format=2)
     final.write_text("complete\n")
 
 
