@@ -243,6 +243,39 @@ def _cmd_classify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_walk(args: argparse.Namespace) -> int:
+    from .synthesis.nearby import boundary_along
+
+    system = _system(args.system, args.radius)
+    b = boundary_along(system, (args.x, args.y, args.th), args.direction, goal=args.goal,
+                       max_distance=args.max_distance)  # fmt: skip
+    if args.json:
+        out: dict[str, Any] = {"found": b.found, "max_distance": b.max_distance}
+        if b.found:
+            assert b.point is not None and b.sides is not None and b.lengths is not None
+            assert b.multipliers is not None
+            out.update({
+                "s": b.s, "point": b.point.tolist(), "kind": b.kind,
+                "sides": [sorted(side) for side in b.sides], "words": list(b.words or ()),
+                "tangent": None if b.tangent is None else b.tangent.tolist(),
+                "lengths": list(b.lengths),
+                "multipliers": [[float(v) if v == v else None for v in m] for m in b.multipliers],
+            })  # fmt: skip
+        print(json.dumps(out, indent=2))
+        return 0
+    if not b.found:
+        print(f"no change of the optimal word within s <= {_fmt(b.max_distance)}")
+        return 0
+    assert b.point is not None and b.sides is not None and b.lengths is not None
+    a, c = (" = ".join(sorted(side)) for side in b.sides)
+    print(f"{b.kind} curve at s = {_fmt(b.s)}: ({', '.join(_fmt(v) for v in b.point)})")
+    print(f"  sides: {a} | {c}")
+    print(f"  lengths: {_fmt(b.lengths[0])} | {_fmt(b.lengths[1])}")
+    if b.tangent is not None:
+        print(f"  tangent: ({_fmt(b.tangent[0])}, {_fmt(b.tangent[1])})")
+    return 0
+
+
 def _cmd_warmup(args: argparse.Namespace) -> int:
     """Compile (or load from numba's cache) every kernel with one small call each."""
     import time
@@ -499,6 +532,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument("--json", action="store_true", help="print the classification as JSON")
     p.set_defaults(func=_cmd_classify)
+
+    p = _sub(sub, "walk", "walk from a start along a direction to the first switching curve",
+             "ksynth walk dubins -1.5 -4 0 --direction 0 1",
+             "ksynth walk reeds-shepp 3 -3 0 --direction 0 1 --max-distance 2 --json",
+             "ksynth walk differential-drive 1 -0.7 -2.2 --direction 0.5 0.2")  # fmt: skip
+    p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
+    for coord, text in (("X", "start x"), ("Y", "start y"), ("TH", "start heading θ (rad)")):
+        p.add_argument(coord.lower(), metavar=coord, type=float, help=text)
+    p.add_argument("--direction", nargs="+", type=float, required=True, metavar="D",
+                   help="DX DY (θ fixed) or DX DY DTH: the ray start + s·direction")  # fmt: skip
+    p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0],
+                   metavar=("X", "Y", "TH"), help="goal pose (default 0 0 0)")  # fmt: skip
+    p.add_argument("--max-distance", type=float, metavar="D",
+                   help="largest s searched (default: a few turning radii past the goal)")  # fmt: skip
+    p.add_argument("--radius", type=float, help=_RADIUS_HELP)
+    p.add_argument("--json", action="store_true", help="print the boundary point as JSON")
+    p.set_defaults(func=_cmd_walk)
 
     p = _sub(sub, "view", "write an interactive HTML viewer of synthesis slices (needs plotly)",
              "ksynth view dubins --out view.html",
