@@ -126,12 +126,18 @@ def _log(store: str | os.PathLike[str], line: str) -> None:
 
 
 def _single_thread() -> None:
-    """One numba thread per dask worker thread: the cluster is the parallelism."""
+    """One numba and one blosc thread per dask worker thread: the cluster is the parallelism."""
     try:
         import numba
 
         numba.set_num_threads(1)
     except (ImportError, ValueError):  # pragma: no cover - numba is a dependency
+        pass
+    try:
+        from numcodecs import blosc
+
+        blosc.set_nthreads(1)
+    except (ImportError, AttributeError):  # pragma: no cover - zarr brings numcodecs
         pass
 
 
