@@ -72,6 +72,8 @@ class _Sys:
     mod: Any  # ksynth.dubins / ksynth.reeds_shepp or None
     frame: tuple[float, float, float]
     scale: float  # length unit: fastest point speed / fastest rotation rate
+    # symmetries of the control set: (control permutation, reversed order, mirrored)
+    symmetries: list[tuple[IntArray, bool, bool]] = field(default_factory=list)
 
 
 @dataclass
@@ -127,11 +129,59 @@ def _sys(system: System) -> _Sys:
     wmax = float(np.abs(tw[:, 2]).max())
     vmax = float(np.hypot(tw[:, 0], tw[:, 1]).max())
     scale = vmax / wmax if wmax > 0 and vmax > 0 else 1.0
-    s = _Sys(system, tw, cb, rot, cf, mod, frame, scale)
+    s = _Sys(system, tw, cb, rot, cf, mod, frame, scale, _symmetries(tw))
     if len(_SYSTEMS) >= 256:
         _SYSTEMS.clear()
     _SYSTEMS[id(system)] = (system, s)
     return s
+
+
+def _symmetries(tw: Array) -> list[tuple[IntArray, bool, bool]]:
+    """Symmetries of a control set that map optimal paths to optimal paths.
+
+    *Reversal* (every control's negated twist is a control, as for the differential drive):
+    a path read backwards with inverted controls runs from the goal to the start, so the
+    reversed word solves the goal ``g⁻¹``. *Mirror* (``(vx, vy, ω) → (vx, -vy, -ω)``
+    permutes the controls): the mirrored word solves the mirrored goal. Where a query is
+    its own image (a fixed set: ``θ = π`` for reversal, the x axis at ``θ = 0`` for the
+    mirror) the two words tie, so these fixed sets carry cut curves between a word and its
+    image; the images are the competitors :func:`nearby` checks there.
+    """
+    scale = float(np.abs(tw).max()) or 1.0
+
+    def perm(f: Array) -> IntArray | None:
+        out = []
+        for t in f:
+            d = np.abs(tw - t).max(axis=1)
+            k = int(np.argmin(d))
+            if d[k] > 1e-12 * scale:
+                return None
+            out.append(k)
+        return np.array(out, dtype=np.int64)
+
+    rev = perm(-tw)
+    mir = perm(tw * np.array([1.0, -1.0, -1.0]))
+    out: list[tuple[IntArray, bool, bool]] = []
+    if rev is not None:
+        out.append((rev, True, False))
+    if mir is not None:
+        out.append((mir, False, True))
+        if rev is not None:
+            out.append((mir[rev], True, True))
+    return out
+
+
+def _image_goal(
+    g: tuple[float, float, float], rev: bool, mirrored: bool
+) -> tuple[float, float, float]:
+    """The goal that the image of a path to ``g`` reaches (identity frame)."""
+    x, y, th = g
+    if rev:
+        c, sn = math.cos(th), math.sin(th)
+        x, y, th = -(c * x + sn * y), -(-sn * x + c * y), -th
+    if mirrored:
+        y, th = -y, -th
+    return (x, y, _wrap(th))
 
 
 def _remember(path: Path, state: _State) -> None:
@@ -266,6 +316,23 @@ def _continue(s: _Sys, w: _Word, g: tuple[float, float, float]) -> tuple[_Word, 
     return nw, out
 
 
+#: A word's image under a symmetry is tried where the query lies within this fraction of
+#: ``(length unit + |goal|)`` of its own image (near the symmetry's fixed set).
+_SYM_REACH = 0.25
+
+
+def _image(s: _Sys, w: _Word, perm: IntArray, rev: bool) -> _Word:
+    """The image of a continued word under a symmetry (it reaches the image goal)."""
+    word = perm[w.word]
+    dur = w.dur.copy()
+    if rev:
+        word, dur = word[::-1].copy(), dur[::-1].copy()
+    mu = np.full(3, np.nan)
+    if len(word) >= 3:
+        _kern().lagrange_mu(s.tw, word, dur, len(word), mu)
+    return _Word(np.ascontiguousarray(word), np.ascontiguousarray(dur), mu)
+
+
 def _converged(out: Array, g: tuple[float, float, float]) -> bool:
     return bool(out[0] <= RESIDUAL_TOL * (1.0 + abs(g[0]) + abs(g[1])))
 
@@ -392,6 +459,17 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
         cw, co = _continue(s, c, g)
         if _converged(co, g) and not _vanished(co) and _certified(co):
             comps.append(cw)
+            if co[3] < best_T - TIE_RTOL * (1.0 + best_T):
+                best_w, best_T = cw, float(co[3])
+    # images of the word under the system's symmetries, near their fixed sets
+    reach = _SYM_REACH * (s.scale + math.hypot(g[0], g[1]))
+    for perm, rev, mirrored in s.symmetries:
+        gi = _image_goal(g, rev, mirrored)
+        if math.hypot(gi[0] - g[0], gi[1] - g[1]) + s.scale * abs(_wrap(gi[2] - g[2])) > reach:
+            continue
+        iw = _image(s, w, perm, rev)
+        cw, co = _continue(s, iw, g)
+        if _converged(co, g) and not _vanished(co) and _certified(co):
             if co[3] < best_T - TIE_RTOL * (1.0 + best_T):
                 best_w, best_T = cw, float(co[3])
     if best_w is w:
@@ -896,11 +974,24 @@ def _tangent_by_lines(
     ray: _CFRay, orc: Any, p: Array, d0: Array, inside: NDArray[np.bool_], kind: str, wa: int,
     wb: int, scale: float, size: float,
 ) -> Array | None:  # fmt: skip
-    """The curve's tangent from its crossings of two lines parallel to the ray (θ fixed)."""
+    """The curve's tangent from its crossings of two lines parallel to the ray (θ fixed);
+    where the ray runs nearly along the curve, of two lines across it."""
     u = d0[:2].copy()
     if np.linalg.norm(u) == 0:
         u = np.array([1.0, 0.0])
     u = u / np.linalg.norm(u)
+    for axis in (u, np.array([-u[1], u[0]])):
+        t = _crossings_tangent(ray, orc, p, axis, inside, kind, wa, wb, scale, size)
+        if t is not None:
+            return t
+    return None
+
+
+def _crossings_tangent(
+    ray: _CFRay, orc: Any, p: Array, u: Array, inside: NDArray[np.bool_], kind: str, wa: int,
+    wb: int, scale: float, size: float,
+) -> Array | None:  # fmt: skip
+    """The line through the curve's crossings of two lines along ``u`` offset from ``p``."""
     nrm = np.array([-u[1], u[0]])
     eta = 1e-4 * scale
     pts = []
