@@ -808,7 +808,7 @@ def _search(
     system: System, st: Array, g: Array, bound: float | None, opts: dict[str, Any]
 ) -> tuple[float, Path] | None:
     """Run the compiled search; return the shortest certified candidate (user units)."""
-    from . import _search_kernels as K
+    from ._kernels.search import driver as K
 
     nm = _normalise(system.twists)
     gx, gy = g[0] / nm.lscale, g[1] / nm.lscale

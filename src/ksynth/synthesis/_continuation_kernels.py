@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .._search_kernels import _margin, _polish
+from .._kernels.search.polish import margin as _margin
+from .._kernels.search.polish import polish as _polish
 
 
 @njit(cache=True, parallel=True)
@@ -17,7 +18,7 @@ def polish_batch(
     Row ``p``: word ``words[p, :nseg[p]]`` from the identity to ``goals[p]``, starting from
     ``dur[p]`` and ``mu[p]`` (updated in place). ``res`` is the final residual; ``margin``
     and ``lag`` the largest ``H_u - 1`` along the path and the largest Lagrange residual
-    (references §2.3, §2.5), through :mod:`ksynth._search_kernels`.
+    (references §2.3, §2.5), through :mod:`ksynth._kernels.search.polish`.
     """
     for p in prange(words.shape[0]):
         n = nseg[p]

@@ -1,0 +1,1 @@
+"""ksynth's compiled (numba) kernels, internal; each subpackage is loaded on first use."""
