@@ -24,6 +24,7 @@ See ``docs/nearby.md`` for what is guaranteed and what is not.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,7 +32,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..controls import System
-from ..errors import DimensionMismatchError, DomainError, ShapeError, UnknownControlError
+from ..errors import (
+    DimensionMismatchError,
+    DomainError,
+    NonFiniteError,
+    ShapeError,
+    UnknownControlError,
+)
 from ..path import Path, format_word
 
 Array = NDArray[np.float64]
@@ -47,9 +54,10 @@ MARGIN_TOL = 1e-8
 DROP = 1e-9
 #: Relative tolerance of a tie between two lengths.
 TIE_RTOL = 1e-9
-#: Newton iterations per continuation: a first try (a small step converges in three), then
-#: more from where it stopped if the residual is still above ``RESIDUAL_TOL``.
-MAXIT_FIRST = 3
+#: Newton iterations per continuation: a first try (from a step of 1e-3 the error is about
+#: 1e-6 after one and 1e-12 after two), then more from where it stopped while the
+#: residual exceeds ``1e-12 (1 + |goal|)``.
+MAXIT_FIRST = 2
 MAXIT = 30
 #: Competitor words kept per path (systems without a closed form).
 MAX_COMPETITORS = 8
@@ -103,7 +111,7 @@ class _State:
 
 
 _SYSTEMS: dict[int, tuple[System, _Sys]] = {}
-_STATES: dict[int, tuple[Path, _State]] = {}
+_STATES: OrderedDict[int, tuple[Path, _State]] = OrderedDict()
 
 
 def _sys(system: System) -> _Sys:
@@ -186,7 +194,7 @@ def _image_goal(
 
 def _remember(path: Path, state: _State) -> None:
     if len(_STATES) >= _MAX_STATES:
-        _STATES.pop(next(iter(_STATES)))
+        _STATES.popitem(last=False)
     _STATES[id(path)] = (path, state)
 
 
@@ -226,8 +234,6 @@ def _compose(
 
 def _pose(x: Any, name: str) -> tuple[float, float, float]:
     """A planar pose as three finite floats, or a clear error naming ``name``."""
-    from ..errors import NonFiniteError
-
     if isinstance(x, np.ndarray):
         if x.shape != (3,):
             raise ShapeError(f"{name} must be a planar pose of shape (3,), got shape {x.shape}")
@@ -256,10 +262,17 @@ def _pose(x: Any, name: str) -> tuple[float, float, float]:
 # ---------------------------------------------------------------------------------------
 # continuation
 # ---------------------------------------------------------------------------------------
-def _kern() -> Any:
-    from . import _nearby_kernels
+_KERNELS: Any = None
 
-    return _nearby_kernels
+
+def _kern() -> Any:
+    """The compiled kernels (imported, hence compiled or loaded, on first use)."""
+    global _KERNELS
+    if _KERNELS is None:
+        from . import _nearby_kernels
+
+        _KERNELS = _nearby_kernels
+    return _KERNELS
 
 
 def _reduce(word: IntArray, dur: Array, drop: float) -> tuple[IntArray, Array]:
@@ -306,11 +319,11 @@ def _continue(s: _Sys, w: _Word, g: tuple[float, float, float]) -> tuple[_Word, 
     nw = w.copy()
     out = np.empty(6)
     mu = nw.mu
-    if not np.isfinite(mu[0]):
+    if not math.isfinite(float(mu[0])):
         mu[:] = 0.0
     k.continue_word(s.tw, s.cb, s.rot, nw.word, nw.n, nw.dur, mu, g[0], g[1], g[2], MAXIT_FIRST,
                     out)  # fmt: skip
-    if out[0] > 1e-13 * (1.0 + abs(g[0]) + abs(g[1])):
+    if out[0] > 1e-12 * (1.0 + abs(g[0]) + abs(g[1])):
         k.continue_word(s.tw, s.cb, s.rot, nw.word, nw.n, nw.dur, mu, g[0], g[1], g[2], MAXIT,
                         out)  # fmt: skip
     return nw, out
