@@ -740,7 +740,7 @@ def boundary_along(
 # -- closed forms ------------------------------------------------------------------------
 #: Points per batch of the closed-form walk, and per round of its bisection (6 bits a round).
 _BATCH = 16
-_ROUND = 64
+_ROUND = 32
 
 
 class _CFRay:
@@ -775,7 +775,7 @@ def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, 
     """Shrink ``[lo, hi]`` (``pred(lo)`` True, ``pred(hi)`` False) to width ``tol``.
 
     ``pred`` maps an array of parameters to booleans; each round evaluates
-    ``_ROUND - 1`` interior points (so 6 bits per round: the cost of a round is mostly
+    ``_ROUND - 1`` interior points (so 5 bits per round: the cost of a round is mostly
     the call). Returns the bracket and the number of points evaluated.
     """
     used = 0
@@ -870,7 +870,7 @@ def _along_closed_form(
     if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
         kind = "jump"
     else:
-        same = orc.same_path(np.array([wa]), sa[:, wa], np.array([wb]), sb[:, wb])[0]
+        same = _same(_cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb]))
         kind = "degenerate" if same else "cut"
     s_star = 0.5 * (lo + hi)
     if kind == "degenerate":
@@ -893,17 +893,19 @@ def _along_closed_form(
     # multipliers of both sides (goal frame) and the tangent
     pa = p0 + lo * d0
     pb = p0 + hi * d0
-    ia, da = orc.slots(np.array([wa]), sa[:, wa])
-    ib, db = orc.slots(np.array([wb]), sb[:, wb])
-    mua = _goal_frame_mu(s, pa, ia[0], da[0])
-    mub = _goal_frame_mu(s, pb, ib[0], db[0])
+    ca, cb = _cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb])
+    mua = _goal_frame_mu(s, pa, ca.word, ca.dur)
+    mub = _goal_frame_mu(s, pb, cb.word, cb.dur)
     p_star = p0 + s_star * d0
     tangent = None
     dk = mua[:2] - mub[:2]
     if kind == "cut" and np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= MIN_NORMAL:
         tangent = np.array([-dk[1], dk[0]]) / np.linalg.norm(dk)
     else:
-        tangent = _tangent_by_lines(ray, orc, p_star, d0, inside, kind, wa, wb, s.scale, size)
+        if kind == "degenerate":
+            tangent = _vanishing_tangent(ray, orc, p_star, wa, sa[0, wa], s.scale)
+        if tangent is None:
+            tangent = _tangent_by_lines(ray, orc, p_star, d0, inside, kind, wa, wb, s.scale, size)
     if tangent is not None:
         tangent = _from_goal_frame_vec(tangent, gl)
     return Boundary(
@@ -913,13 +915,58 @@ def _along_closed_form(
     )  # fmt: skip
 
 
+def _cf_word(s: _Sys, orc: Any, w: int, segments: Array) -> _Word:
+    """Word ``w`` of the closed form with signed ``segments (K,)`` as control indices and
+    durations of the user's system (zero segments dropped; no multiplier)."""
+    names = orc.controls(w, segments)
+    idx = np.array([s.system.index(n) for n, _ in names], dtype=np.int64)
+    dur = np.array([t for _, t in names], dtype=np.float64)
+    return _Word(idx, dur, np.full(3, np.nan))
+
+
+def _signed_segment(orc: Any, lens: Array, segs: Array, w: int, k: int) -> Array:
+    """Slot ``k`` of word ``w`` as a function that crosses zero where it vanishes: the
+    signed duration (Reeds–Shepp), a turn past half a revolution counted negative
+    (Dubins); NaN where the word does not exist."""
+    v = segs[:, w, k].copy()
+    if not orc.gear and orc.letters[w][k] != "S":
+        full = 2.0 * np.pi * orc.radius / orc.speed
+        v = np.where(v > 0.5 * full, v - full, v)
+    return np.where(np.isfinite(lens[:, w]), v, np.nan)
+
+
+def _vanishing_tangent(
+    ray: _CFRay, orc: Any, p: Array, w: int, seg: Array, scale: float
+) -> Array | None:
+    """Tangent of a degenerate curve: perpendicular to the gradient (in the slice) of the
+    vanishing segment's duration, by central differences at the point."""
+    n = int(orc.slot_count(np.array([w]))[0])
+    k = int(np.argmin(np.abs(seg[:n])))
+    h = 1e-6 * scale
+    steps = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], float)
+    pts = p[None, :] + h * steps
+    ray.evaluations += len(pts)
+    lens, segs = orc.lengths_segments(pts)
+    v = _signed_segment(orc, lens, segs, w, k)
+    g = np.full(2, np.nan)
+    for axis in range(2):
+        a, b = v[1 + 2 * axis], v[2 + 2 * axis]
+        if np.isfinite(a) and np.isfinite(b):  # central where the word exists on both sides
+            g[axis] = (a - b) / 2.0
+        elif np.isfinite(v[0]):  # one-sided from the point
+            g[axis] = a - v[0] if np.isfinite(a) else v[0] - b
+    if not np.all(np.isfinite(g)) or not np.any(g):
+        return None
+    return np.array([-g[1], g[0]]) / np.linalg.norm(g)
+
+
 def _goal_frame_mu(s: _Sys, p: Array, idx: NDArray[np.intp], dur: Array) -> Array:
     """PMP multiplier ``(k1, k2, c)`` (goal frame) of the path ``idx, dur`` from start ``p``.
 
     From ``A(t) μ = 1`` in the start's frame (:func:`_nearby_kernels.lagrange_mu`), moved to
     the goal frame: ``k = R(θ) k'``, ``c = λ3 - (k1 y - k2 x)``. NaN if not unique.
     """
-    keep = (idx >= 0) & (dur > 0)
+    keep = (np.asarray(idx) >= 0) & (np.asarray(dur) > 0)
     word = np.ascontiguousarray(idx[keep], dtype=np.int64)
     d = np.ascontiguousarray(dur[keep], dtype=np.float64)
     mu = np.full(3, np.nan)
