@@ -820,23 +820,21 @@ def _search(
     else:
         Tub = 2.0 * lb + 4.0 * math.pi + 2.0
         tries = 8
-    counters = np.zeros(8, np.int64)
     tol = float(opts["certify_tol"])
+    body = K.Body(nm.tw, nm.cb, nm.rot, nm.speed, nm.classes)
+    child = K.start_parallel_compile()  # a cold cache: compile on both cores
+    wait = None if child is None else child.wait
     for _attempt in range(tries):
-        cw = np.zeros((K.MAXC, K.MAXN), np.int64)
-        cd = np.zeros((K.MAXC, K.MAXN))
-        cn = np.zeros(K.MAXC, np.int64)
-        cmu = np.zeros((K.MAXC, 3))
-        cT = np.zeros(K.MAXC)
-        cfam = np.zeros(K.MAXC, np.int64)
+        store = K.new_store()
+        counters = store.counters
         ncand, _Tfin = K.search(
-            nm.tw, nm.cb, nm.rot, nm.speed, nm.classes, gx, gy, gth, Tub,
-            float(opts["dpsi"]), int(opts["maxdepth"]), int(opts["max_events"]),
-            int(opts["max_revolutions"]), True, int(opts["max_segments"]), cw, cd, cn, cmu, cT,
-            cfam, counters,
+            body, gx, gy, gth, Tub, float(opts["dpsi"]), int(opts["maxdepth"]),
+            int(opts["max_events"]), int(opts["max_revolutions"]), int(opts["max_segments"]),
+            store, wait,
         )  # fmt: skip
+        wait = None
         if ncand:
-            got = _pick(system, nm, st, g, cw, cd, cn, cmu, cT, cfam, int(ncand), tol, K)
+            got = _pick(system, nm, st, g, body, store, int(ncand), tol, K)
             if got is not None:
                 path = got
                 info = path._meta
@@ -866,10 +864,11 @@ _FAMILY = ("regular", "singular", "whirl")
 
 
 def _pick(
-    system: System, nm: _Norm, st: Array, g: Array, cw: Any, cd: Any, cn: Any, cmu: Any,
-    cT: Any, cfam: Any, ncand: int, tol: float, K: Any,
+    system: System, nm: _Norm, st: Array, g: Array, body: Any, store: Any, ncand: int,
+    tol: float, K: Any,
 ) -> Path | None:  # fmt: skip
     """Polish, check and certify candidates in order of length; the first that passes."""
+    cw, cd, cn, cT, cfam = store.cw, store.cd, store.cn, store.cT, store.cfam
     gx, gy, gth = g[0] / nm.lscale, g[1] / nm.lscale, float(g[2])
     # the Lagrange rows of a segment far from the start carry ω (k × p) with |p| large:
     # their rounding, amplified by the least-squares fit of the multiplier, grows with
@@ -883,7 +882,7 @@ def _pick(
     done = np.zeros(ncand, np.bool_)
     rel = 1e-6
     while True:
-        K.finish(nm.tw, nm.cb, nm.rot, gx, gy, gth, cw, cd, cn, cmu, cT, ncand, rel, ok, res, marg)
+        K.finish(body, gx, gy, gth, store, ncand, rel, ok, res, marg)
         order = np.argsort(cT[:ncand])
         tried_any = False
         for q in order:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 from numba import njit
 
@@ -30,6 +31,20 @@ NJ = 24
 MAXC = 512
 #: Largest number of segments of a candidate path.
 MAXN = MAXSEG + 2
+
+#: A normalised system (see the package docstring): body twists ``tw`` (m, 3), body
+#: rotation centres ``cb`` (m, 2), ``rot`` (m,) True for rotations, ``speed`` (m,) the
+#: speed of each translation, ``classes`` (nc,) the distinct translation speeds.
+Body = namedtuple("Body", ["tw", "cb", "rot", "speed", "classes"])
+#: The candidate store: words ``cw`` (MAXC, MAXN), durations ``cd``, lengths ``cn``,
+#: multipliers ``cmu`` (MAXC, 3), times ``cT``, families ``cfam`` (0 regular, 1 singular,
+#: 2 whirl) and the search's ``counters`` (8,).
+Store = namedtuple("Store", ["cw", "cd", "cn", "cmu", "cT", "cfam", "counters"])
+#: The arcs of consistent multipliers of one query: great-circle ``basis`` (na, 2, 3), the
+#: angle range ``lo``/``hi``, the (start, goal) control pair ``i``/``j``, the singular
+#: multipliers found on each arc ``sp`` (na, 16) / ``nsp``, and the goal's spatial twists
+#: ``xg`` (m, 3) and rotation centres ``rg`` (m, 2).
+Arcs = namedtuple("Arcs", ["basis", "lo", "hi", "i", "j", "sp", "nsp", "rg", "xg"])
 
 
 @njit(cache=True)

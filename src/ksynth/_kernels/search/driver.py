@@ -1,45 +1,150 @@
-"""The whole search for one query (whirls, singular multipliers, the regular scan) and the
-final polish of the candidates."""
+"""The search for one query in stages (whirls, singular multipliers, the regular scan) and the
+final polish of the candidates.
+
+Each stage is a separately compiled kernel called from :func:`search` (Python): no kernel
+holds the whole search, so the first use compiles smaller modules,.
+"""
 
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
 
 from .arcs import arc, goal_twists
-from .common import INF, MAXC, MAXN, MAXSEG, NJ
+from .common import INF, MAXC, MAXN, MAXSEG, NJ, Arcs, Body, Store
 from .integrate import endpoint_ok
 from .polish import margin, polish
 from .regular import scan_arc
 from .singular import singular_family, singular_points
 from .whirls import whirls
 
-__all__ = ["MAXC", "MAXN", "MAXSEG", "finish", "search"]
+__all__ = [
+    "MAXC",
+    "MAXN",
+    "MAXSEG",
+    "Body",
+    "Store",
+    "finish",
+    "new_store",
+    "search",
+    "start_parallel_compile",
+]
 
 
-@njit(cache=True)
+def new_store() -> Store:
+    """Empty candidate slots (``MAXC`` paths of up to ``MAXN`` segments) and counters."""
+    return Store(
+        cw=np.zeros((MAXC, MAXN), np.int64),
+        cd=np.zeros((MAXC, MAXN)),
+        cn=np.zeros(MAXC, np.int64),
+        cmu=np.zeros((MAXC, 3)),
+        cT=np.zeros(MAXC),
+        cfam=np.zeros(MAXC, np.int64),
+        counters=np.zeros(8, np.int64),
+    )
+
+
 def search(
-    tw, cb, rot, speed, classes, gx, gy, gth, Tub, dpsi, maxdepth, maxev, maxrev, do_regular,
-    nseg_max, cw, cd, cn, cmu, cT, cfam, counters,
-):  # pragma: no cover - compiled  # fmt: skip
+    body: Body, gx: float, gy: float, gth: float, Tub: float, dpsi: float, maxdepth: int,
+    maxev: int, maxrev: int, nseg_max: int, store: Store,
+    before_regular: Callable[[], object] | None = None,
+) -> tuple[int, float]:  # fmt: skip
     """All candidate extremals from the identity to ``g = (gx, gy, gth)`` up to time ``Tub``.
 
     Order: whirls (closed form), singular multipliers on every arc (exact), then the
-    regular scan of every arc with the bound lowered to the best candidate so far.
-
-    Parameters
-    ----------
-    classes : ndarray, shape (nc,)
-        Distinct speeds of the translations (the critical ``H/|k|``).
-    counters : ndarray of int64, shape (8,)
-        Receives: extremals sampled, bisection steps, candidates, singular runs, arcs.
-
-    Returns
-    -------
-    (ncand, Tub)
+    regular scan of every arc with the bound lowered to the best candidate so far. The
+    candidates go to ``store`` (counters: extremals sampled, bisection steps, candidates,
+    singular runs, arcs). ``before_regular`` runs before the regular stage (the wait for a
+    parallel compile of it). Returns ``(ncand, Tub)``.
     """
+    gx, gy, gth, Tub = float(gx), float(gy), float(gth), float(Tub)
+    ncand, Tub = whirl_stage(body, gx, gy, gth, Tub, int(maxrev), store, 0)
+    arcs = arcs_of(body, gx, gy, gth)
+    store.counters[4] = arcs.i.shape[0]
+    ncand, Tub = singular_stage(
+        body, arcs, gx, gy, gth, Tub, int(maxev), int(nseg_max), store, ncand
+    )
+    if before_regular is not None:
+        before_regular()
+    ncand, Tub = regular_stage(
+        body, arcs, gx, gy, gth, Tub, float(dpsi), int(maxdepth), int(nseg_max), store, ncand
+    )
+    return int(ncand), float(Tub)
+
+
+_started = False
+
+
+def _cold(dispatcher: object) -> bool:
+    """Whether numba's on-disk cache holds no compiled version of ``dispatcher``."""
+    try:
+        return not dispatcher._cache._cache_file._load_index()  # type: ignore[attr-defined]
+    except Exception:  # an unexpected numba layout: assume warm, compile as usual
+        return False
+
+
+def start_parallel_compile() -> subprocess.Popen[bytes] | None:
+    """On a cold cache, compile the regular stage in a second process; ``None`` otherwise.
+
+    Runs once per process. The caller compiles the other stages meanwhile and waits for
+    the process (``.wait()``) before it calls the regular stage, which then loads from the
+    cache; if the child fails, the regular stage simply compiles in this process.
+    """
+    global _started
+    if _started:
+        return None
+    _started = True
+    if os.environ.get("KSYNTH_COMPILE_CHILD") or (os.cpu_count() or 1) < 2:
+        return None
+    if not _cold(regular_stage):
+        return None
+    code = "from ksynth._kernels.search.driver import _compile_regular; _compile_regular()"
+    env = dict(os.environ, KSYNTH_COMPILE_CHILD="1")
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-c", code],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+def _compile_regular() -> None:
+    """Compile the regular stage for the argument types :func:`search` passes (the child of
+    :func:`start_parallel_compile`): a small normalised car, as ``ksynth.solve`` builds it."""
+    tw = np.ascontiguousarray(np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]]))
+    rot = tw[:, 2] != 0
+    cb = np.zeros((3, 2))
+    cb[1:, 1] = tw[1:, 0] / tw[1:, 2]
+    speed = np.hypot(tw[:, 0], tw[:, 1])
+    body = Body(tw, cb, rot, speed, np.array([1.0], dtype=np.float64))
+    gx, gy, gth = 1.0, 0.5, 0.3
+    arcs = arcs_of(body, gx, gy, gth)
+    regular_stage(body, arcs, gx, gy, gth, 20.0, 0.1, 3, 12, new_store(), 0)
+
+
+@njit(cache=True)
+def whirl_stage(body, gx, gy, gth, Tub, maxrev, store, ncand):  # pragma: no cover - compiled
+    """The ``k = 0`` family (:func:`.whirls.whirls`); returns ``(ncand, Tub)``."""
+    return whirls(
+        body.tw, body.cb, body.rot, gx, gy, gth, Tub, maxrev, store.cw, store.cd, store.cn,
+        store.cmu, store.cT, store.cfam, ncand,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def arcs_of(body, gx, gy, gth):  # pragma: no cover - compiled
+    """The arcs of consistent multipliers, one per (start control, goal control) pair."""
+    tw = body.tw
+    cb = body.cb
     m = tw.shape[0]
     xg = np.empty((m, 3))
     goal_twists(tw, gx, gy, gth, xg)
@@ -49,102 +154,123 @@ def search(
     for j in range(m):
         rg[j, 0] = gx + cgt * cb[j, 0] - sgt * cb[j, 1]
         rg[j, 1] = gy + sgt * cb[j, 0] + cgt * cb[j, 1]
-    skip0 = np.zeros(m, np.bool_)
-    ncand = np.int64(0)
-    ncand, Tub = whirls(tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand)
     basis = np.empty((2, 3))
-    arcs_b = np.empty((m * m, 2, 3))
-    arcs_lo = np.empty(m * m)
-    arcs_hi = np.empty(m * m)
-    arcs_i = np.empty(m * m, np.int64)
-    arcs_j = np.empty(m * m, np.int64)
-    na = np.int64(0)
+    b = np.empty((m * m, 2, 3))
+    lo = np.empty(m * m)
+    hi = np.empty(m * m)
+    ii = np.empty(m * m, np.int64)
+    jj = np.empty(m * m, np.int64)
+    na = 0
     for i in range(m):
         for j in range(m):
-            ok, lo, hi = arc(tw, xg, i, j, basis)
+            ok, a0, a1 = arc(tw, xg, i, j, basis)
             if not ok:
                 continue
             for r in range(2):  # element-wise: an array store compiles shape-error code
                 for cc in range(3):
-                    arcs_b[na, r, cc] = basis[r, cc]
-            arcs_lo[na] = lo
-            arcs_hi[na] = hi
-            arcs_i[na] = i
-            arcs_j[na] = j
+                    b[na, r, cc] = basis[r, cc]
+            lo[na] = a0
+            hi[na] = a1
+            ii[na] = i
+            jj[na] = j
             na += 1
-    counters[4] = na
-    arcs_sp = np.empty((na, 16))
-    arcs_nsp = np.zeros(na, np.int64)
-    # singular multipliers: a first pass with the free arc at the first encounter only
-    # (cheap; usually finds the optimum and lowers the bound), then the full depth
+    return Arcs(
+        basis=b[:na], lo=lo[:na], hi=hi[:na], i=ii[:na], j=jj[:na],
+        sp=np.empty((na, 16)), nsp=np.zeros(na, np.int64), rg=rg, xg=xg,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def singular_stage(body, arcs, gx, gy, gth, Tub, maxev, nseg_max, store, ncand):  # pragma: no cover
+    """Singular multipliers on every arc: a first pass with the free arc at the first
+    encounter only (cheap; usually finds the optimum and lowers the bound), then the full
+    depth. Records each arc's singular multipliers in ``arcs.sp`` for the regular scan."""
+    tw = body.tw
+    classes = body.classes
     pts = np.empty(16)
     SMAX = 512
     S_f = np.empty((SMAX, 6))
     S_i = np.empty((SMAX, 5), np.int64)
     S_su = np.empty((SMAX, MAXSEG + 4), np.int64)
     S_sf = np.empty((SMAX, MAXSEG + 4, 5))
+    na = arcs.i.shape[0]
     for depth in (1, maxev):
         if depth <= 1 and maxev <= 1 and depth != maxev:
             continue
         for q in range(na):
-            i = arcs_i[q]
-            j = arcs_j[q]
+            i = arcs.i[q]
+            j = arcs.j[q]
             for cl in range(classes.shape[0]):
                 sigma = classes[cl]
                 npt = singular_points(
-                    arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, xg, gth, sigma, pts
+                    arcs.basis[q], arcs.lo[q], arcs.hi[q], i, j, tw, arcs.xg, gth, sigma, pts
                 )
                 if depth == maxev:
                     for r in range(npt):
-                        if arcs_nsp[q] < arcs_sp.shape[1]:
-                            arcs_sp[q, arcs_nsp[q]] = pts[r]
-                            arcs_nsp[q] += 1
+                        if arcs.nsp[q] < arcs.sp.shape[1]:
+                            arcs.sp[q, arcs.nsp[q]] = pts[r]
+                            arcs.nsp[q] += 1
                 for r in range(npt):
                     psi = pts[r]
                     cp = math.cos(psi)
                     sp = math.sin(psi)
-                    k1 = cp * arcs_b[q, 0, 0] + sp * arcs_b[q, 1, 0]
-                    k2 = cp * arcs_b[q, 0, 1] + sp * arcs_b[q, 1, 1]
-                    c = cp * arcs_b[q, 0, 2] + sp * arcs_b[q, 1, 2]
+                    k1 = cp * arcs.basis[q, 0, 0] + sp * arcs.basis[q, 1, 0]
+                    k2 = cp * arcs.basis[q, 0, 1] + sp * arcs.basis[q, 1, 1]
+                    c = cp * arcs.basis[q, 0, 2] + sp * arcs.basis[q, 1, 2]
                     H = k1 * tw[i, 0] + k2 * tw[i, 1] + c * tw[i, 2]
                     ncand, Tub = singular_family(
-                        k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth,
-                        rg[j, 0], rg[j, 1], Tub, depth, nseg_max, cw, cd, cn, cmu, cT, cfam,
-                        ncand, counters, S_f, S_i, S_su, S_sf,
+                        k1, k2, c, H, i, j, sigma, tw, body.cb, body.rot, body.speed, gx, gy,
+                        gth, arcs.rg[j, 0], arcs.rg[j, 1], Tub, depth, nseg_max, store.cw,
+                        store.cd, store.cn, store.cmu, store.cT, store.cfam, ncand,
+                        store.counters, S_f, S_i, S_su, S_sf,
                     )  # fmt: skip
         if maxev <= 1:
             break
-    if do_regular:
-        POOL = 2048
-        P_psi = np.empty(POOL)
-        P_nv = np.zeros(POOL, np.int64)
-        P_e = np.empty((POOL, NJ))
-        P_t0 = np.empty((POOL, NJ))
-        P_def = np.empty((POOL, NJ), np.bool_)
-        P_h = np.empty((POOL, NJ), np.uint64)
-        P_k = np.empty((POOL, NJ), np.int64)
-        SA = np.empty(POOL, np.int64)
-        SB = np.empty(POOL, np.int64)
-        SD = np.empty(POOL, np.int64)
-        for q in range(na):
-            i = arcs_i[q]
-            j = arcs_j[q]
-            ncand, Tub = scan_arc(
-                arcs_b[q], arcs_lo[q], arcs_hi[q], i, j, tw, cb, rot, skip0, gx, gy, gth,
-                rg[j, 0], rg[j, 1], Tub, dpsi, maxdepth, min(nseg_max, MAXSEG), cw, cd, cn,
-                cmu, cT, cfam, ncand,
-                counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k, SA, SB, SD,
-                arcs_sp[q], arcs_nsp[q],
-            )  # fmt: skip
     return ncand, Tub
 
 
 @njit(cache=True)
-def finish(
-    tw, cb, rot, gx, gy, gth, cw, cd, cn, cmu, cT, ncand, rel, out_ok, out_res, out_marg
-):  # pragma: no cover
+def regular_stage(
+    body, arcs, gx, gy, gth, Tub, dpsi, maxdepth, nseg_max, store, ncand
+):  # pragma: no cover - compiled
+    """The regular scan of every arc (:func:`.regular.scan_arc`); returns ``(ncand, Tub)``."""
+    m = body.tw.shape[0]
+    skip0 = np.zeros(m, np.bool_)
+    POOL = 2048
+    P_psi = np.empty(POOL)
+    P_nv = np.zeros(POOL, np.int64)
+    P_e = np.empty((POOL, NJ))
+    P_t0 = np.empty((POOL, NJ))
+    P_def = np.empty((POOL, NJ), np.bool_)
+    P_h = np.empty((POOL, NJ), np.uint64)
+    P_k = np.empty((POOL, NJ), np.int64)
+    SA = np.empty(POOL, np.int64)
+    SB = np.empty(POOL, np.int64)
+    SD = np.empty(POOL, np.int64)
+    for q in range(arcs.i.shape[0]):
+        j = arcs.j[q]
+        ncand, Tub = scan_arc(
+            arcs.basis[q], arcs.lo[q], arcs.hi[q], arcs.i[q], j, body.tw, body.cb, body.rot,
+            skip0, gx, gy, gth, arcs.rg[j, 0], arcs.rg[j, 1], Tub, dpsi, maxdepth,
+            min(nseg_max, MAXSEG), store.cw, store.cd, store.cn, store.cmu, store.cT,
+            store.cfam, ncand, store.counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k, SA, SB,
+            SD, arcs.sp[q], arcs.nsp[q],
+        )  # fmt: skip
+    return ncand, Tub
+
+
+@njit(cache=True)
+def finish(body, gx, gy, gth, store, ncand, rel, out_ok, out_res, out_marg):  # pragma: no cover
     """Polish (Newton) and check (maximum condition) every candidate within ``rel`` of the
-    best length; results in place, lengths updated in ``cT``."""
+    best length; results in place, lengths updated in ``store.cT``."""
+    tw = body.tw
+    cb = body.cb
+    rot = body.rot
+    cw = store.cw
+    cd = store.cd
+    cn = store.cn
+    cmu = store.cmu
+    cT = store.cT
     Tmin = INF
     for q in range(ncand):
         if cT[q] < Tmin:
