@@ -8,18 +8,30 @@ relative against an independent reference: the Dubins and Reeds–Shepp closed f
 (:mod:`ksynth.dubins`, :mod:`ksynth.reeds_shepp`), the Balkcom–Mason closed form of the
 diff drive (``tests/oracles/diff_drive.py``); the omni robot has no closed form, so its
 column is the fraction whose reversed query (``goal → start``, the set is ``U = -U``) gives
-the same time. The last columns compare with the public Java solver of Lyu & Balkcom (IJRR
-2016) as measured on this machine (issue 5): as shipped (median 2.4 / 3.6 / 2.5 / 18 ms,
-27–46 % of its answers not optimal) and with tightened tolerances (3.9–5.3 ms, omni 21 ms).
-Ratios > 1 mean ksynth is faster. Never asserts.
+the same time.
 
-Run: ``.venv/bin/python benchmarks/bench_solve.py [--n 1000] [--systems dubins rs dd omni]``
+``--peer DIR`` runs the public Java solver of Lyu & Balkcom (IJRR 2016,
+``github.com/yuhanlyu/OptimalControl``) on the same queries in the same run, as shipped
+(``FreePlanner``), through a small driver class ``LyuBench`` that calls its public classes,
+and prints its median and p99 time per query (JIT warmed by 200 other queries first), how
+many of its answers are longer than the reference (1e-8 relative), and the ratio of the
+medians (> 1: ksynth is faster). ``DIR`` holds the compiled solver (``build/``, the
+repository's ``bin/``) and the driver (``driver/``); build it with ``javac`` from the
+repository's ``src`` (without its tests and its truncated ``ui/Viewer.java``). Without
+``--peer`` only ksynth is timed. Run nothing else beside it: the JVM uses both cores.
+Never asserts.
+
+Run: ``.venv/bin/python benchmarks/bench_solve.py [--n 1000] [--systems dubins rs dd omni]
+[--peer DIR]``
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path as FsPath
 
@@ -30,15 +42,9 @@ sys.path.insert(0, str(FsPath(__file__).resolve().parents[1] / "tests"))
 from ksynth import dubins, reeds_shepp, shortest_path, shortest_paths, systems
 from oracles import diff_drive as dd_oracle
 
-#: Lyu–Balkcom Java solver on this machine: median ms as shipped, and with tightened
-#: tolerances (issue 5 gives the range 3.9–5.3 ms for the three cars; the ratio uses its
-#: lower end, the peer's best case).
-PEER = {
-    "dubins": (2.4, 3.9),
-    "rs": (3.6, 3.9),
-    "dd": (2.5, 3.9),
-    "omni": (18.0, 21.0),
-}
+#: The peer's names of the systems (its ``DiffDrive`` spins at rate 1, as ours by default;
+#: its ``OmniDrive`` has the 14 controls of ``systems.omnidirectional()``).
+PEER_ROBOT = {"dubins": "dubins", "rs": "rs", "dd": "diffdrive", "omni": "omni"}
 
 
 def _goals(n: int, seed: int) -> np.ndarray:
@@ -96,33 +102,98 @@ def run(name: str, n: int, seed: int) -> dict[str, float]:
     }
 
 
+def peer(name: str, n: int, seed: int, peer_dir: str, timeout: float = 20.0) -> dict[str, float]:
+    """The Java solver on the queries of :func:`run` (same seed), as shipped.
+
+    The peer takes the start in the goal's frame with the goal at the origin: the query
+    ``0 → g`` becomes ``g⁻¹ → 0`` (left-invariance). A query past ``timeout`` seconds ends
+    the JVM; the rest resume in a new one (the timed-out query counts as not optimal).
+    """
+    goals = _goals(n, seed)
+    c, s_ = np.cos(goals[:, 2]), np.sin(goals[:, 2])
+    inv = np.stack(
+        [-(c * goals[:, 0] + s_ * goals[:, 1]), s_ * goals[:, 0] - c * goals[:, 1], -goals[:, 2]],
+        -1,
+    )
+    cp = os.pathsep.join(os.path.join(peer_dir, d) for d in ("build", "bin", "driver"))
+    props = os.path.join(peer_dir, "nolog.properties")
+    flags = [f"-Djava.util.logging.config.file={props}"] if os.path.exists(props) else []
+    times = np.full(n, np.nan)
+    T = np.full(n, np.inf)
+    with tempfile.TemporaryDirectory() as tmp:
+        qfile = os.path.join(tmp, "queries.txt")
+        np.savetxt(qfile, inv, fmt="%.17g")
+        start = 0
+        wseed = seed
+        while start < n:
+            cmd = ["java", *flags, "-cp", cp, "LyuBench", PEER_ROBOT[name], "default", qfile,
+                   str(start), "200", str(timeout), str(wseed)]  # fmt: skip
+            out = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            last = start - 1
+            for line in out.stdout.splitlines():
+                f = line.split(",")
+                if len(f) < 7 or not f[0].isdigit():
+                    continue
+                i = int(f[0])
+                last = max(last, i)
+                times[i] = float(f[4]) * 1e-6
+                T[i] = float(f[5]) if f[5] != "nan" else np.inf
+            if out.returncode == 3:  # a query timed out: resume after it
+                start = last + 1
+            elif out.returncode == 0:
+                start = n
+            elif last < start and wseed < seed + 5:
+                wseed += 1  # the peer threw during its warm-up queries: other warm-up poses
+            else:
+                raise RuntimeError(
+                    f"the Java peer failed (exit {out.returncode}): {out.stderr[-300:]}"
+                )
+    ref = _reference(name, goals)
+    if ref is None:  # omni: our own answers are the (reversal-checked) reference
+        sys_ = systems.omnidirectional()
+        ref = np.array([shortest_path(sys_, (0, 0, 0), g, method="pmp").length for g in goals])
+    longer = ~(T <= ref * (1 + 1e-8) + 1e-12)
+    return {
+        "median": float(np.nanmedian(times)),
+        "p99": float(np.nanpercentile(times, 99)),
+        "longer": float(longer.mean()),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000, help="queries per system (default 1000)")
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--systems", nargs="+", default=["dubins", "rs", "dd", "omni"])
     ap.add_argument("--cores", action="store_true", help="also time shortest_paths on all cores")
+    ap.add_argument("--peer", metavar="DIR", help="the built Java solver of Lyu & Balkcom")
     args = ap.parse_args(argv)
     print(f"ksynth generic PMP search, {args.n} queries per system, goals within 10 radii")
     head = (
         f"{'system':<7} {'median ms':>9} {'p99 ms':>8} {'max ms':>8} {'cpu med':>8} "
-        f"{'cpu p99':>8} {'correct':>8}  {'peer/ours (shipped)':>19} {'(tightened)':>11}"
+        f"{'cpu p99':>8} {'correct':>8}"
     )
+    if args.peer:
+        head += f"  {'peer med':>8} {'peer p99':>8} {'peer longer':>11} {'peer/ours':>9}"
     print(head)
     print("-" * len(head))
     for name in args.systems:
         r = run(name, args.n, args.seed)
-        shipped, tight = PEER[name]
-        print(
+        line = (
             f"{name:<7} {r['median']:9.2f} {r['p99']:8.2f} {r['max']:8.2f} "
-            f"{r['cpu_median']:8.2f} {r['cpu_p99']:8.2f} {100 * r['good']:7.2f}%  "
-            f"{shipped / r['median']:19.2f} {tight / r['median']:11.2f}"
-            f"   ({r['what']})"
+            f"{r['cpu_median']:8.2f} {r['cpu_p99']:8.2f} {100 * r['good']:7.2f}%"
         )
+        if args.peer:
+            q = peer(name, args.n, args.seed, args.peer)
+            line += (
+                f"  {q['median']:8.2f} {q['p99']:8.2f} {100 * q['longer']:10.1f}%"
+                f" {q['median'] / r['median']:9.2f}"
+            )
+        print(line + f"   ({r['what']})")
         sys.stdout.flush()
     print(
-        "peer: Lyu & Balkcom Java solver, as shipped 27-46 % of answers not optimal; "
-        "'correct' = optimal to 1e-8 vs the closed form / oracle (omni: reversal check)"
+        "'correct' = optimal to 1e-8 vs the closed form / oracle (omni: reversal check); "
+        "'peer longer' = the peer's answers longer than that reference (omni: than ours)"
     )
     if args.cores:
         cores(args.n, args.seed)
