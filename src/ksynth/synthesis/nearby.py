@@ -582,8 +582,10 @@ class Boundary:
         A representative word of each side.
     tangent : ndarray, shape (2,) or None
         Unit tangent of the curve in the orientation slice of the point (world axes):
-        perpendicular to ``k_a - k_b`` for a cut (references §2.9), else the line through
-        the curve's points on two parallel rays.
+        perpendicular to ``k_a - k_b`` for a cut (references §2.9); on a degenerate curve
+        perpendicular to the gradient of the vanishing segment's duration; on a jump curve
+        (closed forms) the line through the curve's crossings of two nearby lines. None
+        where it is not determined (jumps of systems without a closed form).
     lengths : tuple of two float, or None
         Both sides' optimal lengths (times) at the point (limits from each side).
     multipliers : tuple of two ndarray (3,), or None
@@ -1194,6 +1196,40 @@ def _same(a: _Word, b: _Word) -> bool:
     )
 
 
+def _generic_vanishing_tangent(
+    ray: _GenRay, wa: _Word, lo: float, wb: _Word, hi: float, h: float
+) -> Array | None:
+    """Tangent of a degenerate curve of a system without a closed form: perpendicular to
+    the gradient of the vanishing segment's duration, by differences of Newton
+    continuations on the side where the segment exists (side a's word at ``lo`` when its
+    shortest segment vanishes there, else side b's word at ``hi``, where a segment is born).
+    """
+    wa_min, wb_min = float(wa.dur.min()), float(wb.dur.min()) if wb.n else math.inf
+    w, at, back = (wa, lo, -1.0) if wa_min <= wb_min else (wb, hi, 1.0)
+    k = int(np.argmin(w.dur))
+    u = ray.d0[:2] / (np.linalg.norm(ray.d0[:2]) or 1.0)
+    if not np.any(ray.d0[:2]):
+        u = np.array([1.0, 0.0])
+    nrm = np.array([-u[1], u[0]])
+    delta = 1e-5 * h * max(float(np.linalg.norm(ray.d0)), 1e-300)
+    base = ray.p0 + at * ray.d0
+    vals = []
+    for off in (back * delta * u, back * delta * u + delta * nrm, back * delta * u - delta * nrm):
+        q = base + np.array([off[0], off[1], 0.0])
+        g = _relative((float(q[0]), float(q[1]), float(q[2])), (0.0, 0.0, 0.0))
+        nw, out = _continue(ray.s, w, g)
+        ray.evaluations += 1
+        if not _converged(out, g):
+            return None
+        vals.append(float(nw.dur[k]))
+    dn_ = (vals[1] - vals[2]) / (2.0 * delta)
+    du_ = back * (vals[0] - float(w.dur[k])) / delta
+    grad = du_ * u + dn_ * nrm
+    if not np.all(np.isfinite(grad)) or not np.any(grad):
+        return None
+    return np.array([-grad[1], grad[0]]) / float(np.linalg.norm(grad))
+
+
 def _along_generic(
     s: _Sys, st: Array, d: Array, gl: Array, p0: Array, d0: Array, md: float
 ) -> Boundary:
@@ -1274,6 +1310,9 @@ def _along_generic(
     dk = mua[:2] - mub[:2]
     if kind == "cut" and np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= MIN_NORMAL:
         tangent = _from_goal_frame_vec(np.array([-dk[1], dk[0]]) / np.linalg.norm(dk), gl)
+    elif kind == "degenerate":
+        t = _generic_vanishing_tangent(ray, wlo, lo, wb_state, hi, s.scale / dn)
+        tangent = None if t is None else _from_goal_frame_vec(t, gl)
     name_a, name_b = _word_name(s, wlo.word), _word_name(s, wb_state.word)
     return Boundary(
         True, float(s_star), st + s_star * d, kind, (frozenset({name_a}), frozenset({name_b})),
