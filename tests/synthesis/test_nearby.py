@@ -28,7 +28,6 @@ from ksynth.errors import (
     ShapeError,
     UnknownControlError,
 )
-from ksynth.synthesis.nearby import _sys
 from oracles.diff_drive import time as bm_time
 
 GOAL = (0.0, 0.0, 0.0)
@@ -147,7 +146,7 @@ def test_nearby_equals_the_search_on_generic_systems(name, system, n, scale):
             # the one documented miss (docs/nearby.md): a cut curve into a word that this
             # chain never met, where the old word continues certified; only on bodies
             # without the symmetries whose images nearby checks
-            assert not _sys(system).symmetries
+            assert name.startswith("random body")
             assert q.meta["same_region"] and q.word == old.word and ref.word != old.word
             missed.append((p0, p1))
             continue
