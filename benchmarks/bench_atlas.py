@@ -35,7 +35,7 @@ def _rss_mb() -> float:
 def _cluster(n: int):
     from distributed import Client, LocalCluster
 
-    cl = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    cl = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
     return cl, Client(cl)
 
 

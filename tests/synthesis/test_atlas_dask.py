@@ -33,7 +33,7 @@ DD_EXTENT = (-1.5, 1.5, -1.5, 1.5)
 def cluster():
     from distributed import Client, LocalCluster
 
-    cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
     c = Client(cl)
     yield c
     c.close()

@@ -407,7 +407,7 @@ def _client(client: Any, workers: int | None) -> Iterator[Any]:
 
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None)  # fmt: skip
+                           dashboard_address=":0")  # fmt: skip
     c = Client(cluster)
     try:
         yield c
