@@ -441,7 +441,9 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
     >>> p = ksynth.shortest_path(car, (-3.0, -1.5, 0.0), (0, 0, 0))
     >>> q = ksynth.nearby(p, (-3.0, -1.49, 0.0))
     >>> q.word, q.meta["same_region"], round(q.length, 10)
-    ('LSR', True, 3.3825223047)
+    ('LSR', True, 3.3910048505)
+    >>> round(ksynth.dubins.distance((-3.0, -1.49, 0.0), (0, 0, 0)), 10)  # the closed form
+    3.3910048505
     """
     _check_path(path)
     st = _pose(start, "start")
@@ -725,7 +727,7 @@ def boundary_along(
     --------
     >>> import ksynth
     >>> b = ksynth.boundary_along(ksynth.systems.dubins(), (-1.5, -4.0, 0.0), (0.0, 1.0))
-    >>> b.kind, sorted(b.sides[0]), sorted(b.sides[1]), round(b.point[1], 9)
+    >>> b.kind, sorted(b.sides[0]), sorted(b.sides[1]), round(float(b.point[1]), 9)
     ('jump', ['LSR'], ['LRL', 'RLR'], -3.322875656)
     """
     system, st, d, gl, md = _ray_args(system, start, direction, goal, max_distance)
