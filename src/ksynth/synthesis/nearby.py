@@ -1122,12 +1122,21 @@ class _GenRay:
         )
         return nw, out, ok
 
-    def search(self, sv: float) -> tuple[Path, _Word]:
-        from ..solve import shortest_path
+    def search(self, sv: float, bound: float | None = None) -> tuple[Path, _Word]:
+        """The full certified search from ``p(sv)``; with ``bound`` (a length some path
+        attains there) first within that time bound, which prunes the search."""
+        from ..solve import SearchFailedError, shortest_path
 
         p = self.p0 + sv * self.d0
         self.searches += 1
-        path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0))
+        path = None
+        if bound is not None:
+            try:
+                path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0), max_length=bound)
+            except SearchFailedError:
+                path = None
+        if path is None:
+            path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0))
         return path, _word_of(self.s, path)
 
 
@@ -1243,7 +1252,8 @@ def _along_generic(
     # a word never met: the full search at the end of the walk
     end = lo if math.isfinite(hi) else md
     wend = wlo
-    _, B = ray.search(end)
+    # (the continued word reaches the goal from there: its length bounds the search)
+    _, B = ray.search(end, float(wend.dur.sum()) * (1.0 + 1e-6) + 1e-9 * s.scale)
     Tend = float(wend.dur.sum())
     Tb = float(B.dur.sum())
     cut_from_b = False
@@ -1290,7 +1300,9 @@ def _along_generic(
     dn = float(np.linalg.norm(d0[:2]) + abs(d0[2]) * s.scale)
     if not cut_from_b:
         eps = 1e-7 * s.scale / dn
-        _, wb_state = ray.search(hi + eps)
+        # beyond the point the optimum is near the start's word's length unless it jumps
+        # up; a bound that proves too small costs one more (unbounded) search
+        _, wb_state = ray.search(hi + eps, float(wlo.dur.sum()) * (1.0 + 1e-3) + 1e-3 * s.scale)
         # bring it back to hi where it continues (the limit from beyond)
         back, ob, _ = ray.cont(wb_state, hi)
         if _converged(ob, ray.goal(hi)):
