@@ -433,3 +433,38 @@ def test_cli_walk():
         out = subprocess.run(run + ["dubins", "1", "1", "0", *bad], capture_output=True,
                              text=True, timeout=120)  # fmt: skip
         assert out.returncode == 2 and out.stderr.startswith("ksynth: error:"), out.stderr
+
+
+@pytest.mark.parametrize(
+    "mod,radius", [(dubins, 0.7), (reeds_shepp, 1.3)], ids=["dubins", "reeds_shepp"]
+)
+def test_boundary_along_skips_no_change_of_word(mod, radius):
+    """Random rays (half of them turning the heading too), other radii: the first point of
+    a dense sampling of the ray (30,001 points, the all-word table) where a word outside
+    the start's tie class is strictly shorter than every word of it is the point
+    boundary_along returns, within the sampling step (1e-4 more on degenerate curves,
+    where that difference is flat and its sign is rounding about 1e-5 away)."""
+    car = systems.dubins(radius) if mod is dubins else systems.reeds_shepp(radius)
+    from ksynth.synthesis.curves import tied
+
+    rng = np.random.default_rng(21)
+    ss = np.linspace(0.0, 3.0, 30001)
+    found = 0
+    for i in range(30):
+        st = np.r_[rng.uniform(-3, 3, 2), rng.uniform(-math.pi, math.pi)]
+        d = rng.normal(size=3)
+        d[2] *= i % 2
+        b = ksynth.boundary_along(car, st, d if i % 2 else d[:2], max_distance=3.0)
+        lens = mod.all_words(st[None, :] + ss[:, None] * d[None, :], GOAL, radius)
+        inside = tied(lens[:1])[0]
+        a = np.where(inside, lens, np.inf).min(axis=1)
+        o = np.where(inside, np.inf, lens).min(axis=1)
+        change = np.flatnonzero(o < a)
+        if not len(change):
+            assert not b.found, (st, d, b)
+            continue
+        found += 1
+        assert b.found, (st, d)
+        tol = 2 * (ss[1] - ss[0]) + (1e-4 if b.kind == "degenerate" else 0.0)
+        assert abs(ss[change[0]] - b.s) <= tol, (st, d, b, ss[change[0]])
+    assert found >= 15
