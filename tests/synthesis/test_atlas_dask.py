@@ -260,3 +260,19 @@ def test_cli_resumes_on_the_same_store(cluster, tmp_path, capsys):
     assert sum(c != "t2.y0.x0" for e, c in log if e == "begin") == 3
     assert main([*args[:3], "5", *args[4:]]) == 2  # another request: refused
     assert "holds another atlas" in capsys.readouterr().err
+
+
+def test_reeds_shepp_ties_at_theta_1_match_synthesis(cluster):
+    # issue 12: synthesis() and the closed-form atlas disagreed on the tie sets at 16 of
+    # 40,401 nodes here (two tie rules); the dask atlas uses synthesis' rule
+    s = systems.reeds_shepp()
+    ds = ksynth.atlas(s, [1.0], resolution=201, client=cluster, progress=False).load()
+    m = ksynth.synthesis(s, 1.0, resolution=201, curves=False)
+    words = [str(w) for w in ds["word"].values]
+    tied = ds["tied"].values[0]
+    bad = sum(
+        frozenset(w for w, t in zip(words, tied[j, i], strict=True) if t) != m.label(j, i)
+        for j in range(201)
+        for i in range(201)
+    )
+    assert bad == 0

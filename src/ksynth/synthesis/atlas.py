@@ -290,7 +290,7 @@ def _template(plan: _st.Plan, words: Sequence[str] | None) -> Any:
         data["optimal_word"] = (d3, da.zeros(shape, chunks=ch, dtype=np.int16), va["optimal_word"])
         data["tied"] = ((*d3, "word"), da.zeros((*shape, w), chunks=(*ch, w), dtype=bool),
                         va["tied"])  # fmt: skip
-        coords["word"] = ("word", np.array(list(words), dtype=str), ca["word"])
+        coords["word"] = ("word", np.array(list(words), dtype=object), ca["word"])
     attrs = io.global_attrs(plan.system, closed_form=plan.closed)
     attrs["history"] = f"ksynth.atlas, chunks (theta, y, x) = {plan.chunks}"
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -198,7 +198,7 @@ def to_xarray(m: SynthesisMap, *, curves: bool = True) -> Any:
         "theta": ("theta", [m.theta], ca["theta"]),
         "y": ("y", m.y, ca["y"]),
         "x": ("x", m.x, ca["x"]),
-        "word": ("word", np.array(words, dtype=str), ca["word"]),
+        "word": ("word", np.array(words, dtype=object), ca["word"]),
         "slot": ("slot", np.arange(m.segments.shape[-1]), ca["slot"]),
     }
     attrs = global_attrs(m.system, closed_form=closed) | {"unresolved": m.unresolved}
