@@ -346,6 +346,11 @@ def _image(s: _Sys, w: _Word, perm: IntArray, rev: bool) -> _Word:
     return _Word(np.ascontiguousarray(word), np.ascontiguousarray(dur), mu)
 
 
+def _mu_list(w: _Word) -> list[float]:
+    """The multiplier for ``meta`` (NaN where fewer than three segments leave it free)."""
+    return w.mu.tolist() if w.n >= 3 else [math.nan] * 3
+
+
 def _converged(out: Array, g: tuple[float, float, float]) -> bool:
     return bool(out[0] <= RESIDUAL_TOL * (1.0 + abs(g[0]) + abs(g[1])))
 
@@ -460,7 +465,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
         best = _closed_form_length(s, st, gl)
         if ok and out[3] <= best + TIE_RTOL * (1.0 + best):
             meta = {"method": "nearby", "same_region": True, "crossed": None,
-                    "mu": w.mu.tolist(), "margin": float(out[1])}  # fmt: skip
+                    "mu": _mu_list(w), "margin": float(out[1])}  # fmt: skip
             p = _path(s, st, w, meta)
             _remember(p, _State(st, gl, w))
             return p
@@ -489,7 +494,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
                 best_w, best_T = cw, float(co[3])
     if best_w is w:
         meta = {"method": "nearby", "same_region": True, "crossed": None,
-                "mu": w.mu.tolist(), "margin": float(out[1])}  # fmt: skip
+                "mu": _mu_list(w), "margin": float(out[1])}  # fmt: skip
         p = _path(s, st, w, meta)
         _remember(p, _State(st, gl, w, comps))
         return p
@@ -497,7 +502,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
     meta = {"method": "nearby", "same_region": False,
             "crossed": {"kind": "cut", "sides": (_word_name(s, cur.word),
                                                   _word_name(s, best_w.word))},
-            "mu": best_w.mu.tolist(), "margin": float("nan")}  # fmt: skip
+            "mu": _mu_list(best_w), "margin": float("nan")}  # fmt: skip
     p = _path(s, st, best_w, meta)
     _remember(p, _State(st, gl, best_w, others[:MAX_COMPETITORS]))
     return p
