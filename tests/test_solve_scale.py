@@ -33,7 +33,7 @@ def _far_goals(dist, n, seed):
 def _near_straight():
     out = []
     for ratio in (1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-3):
-        for fwd in (1e-3, 1.0, 100.0, 1e4):
+        for fwd in (1e-3, 1.0, 100.0, 1e4, 1e6):
             for sgn in (1.0, -1.0):
                 for th in (0.0, sgn * 1e-9, -1e-7):
                     out.append((fwd, sgn * ratio * fwd, th))

@@ -63,8 +63,12 @@ _listener: _Notice | None = None
 
 
 def install() -> None:
-    """Register the notice once per process (the kernel modules call this on import)."""
+    """Register the notice once per process (the kernel modules call this on import), and
+    ksynth's cache locator (:mod:`ksynth._numba_cache`) before any kernel is defined."""
     global _listener
+    from . import _numba_cache
+
+    _numba_cache.install()
     if _listener is None:
         _listener = _Notice()
         _ev.register("numba:compile", _listener)

@@ -83,8 +83,13 @@ def singular_points(basis, lo, hi, i, j, tw, xg, gth, sigma, out):  # pragma: no
     if R < 1e-14:
         return n
     z = -0.5 * (a + cc) / R
-    if z > 1.0 or z < -1.0:
+    # |z| = 1 is a double root (the two singular multipliers of a near-straight far goal
+    # merge: their separation in ψ is about the tiny turn, far below the rounding of z);
+    # rounding can push |z| just past 1, which would drop both: clamp, and let Newton on
+    # the word's Lagrange system (store.add_candidate) refine the merged root
+    if z > 1.0 + 1e-12 or z < -1.0 - 1e-12:
         return n
+    z = min(1.0, max(-1.0, z))
     base = math.atan2(b, p)
     al = math.acos(z)
     for sgn in (-1.0, 1.0):

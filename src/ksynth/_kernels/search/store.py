@@ -87,4 +87,73 @@ def add_candidate(
     cmu[slot, 2] = c / H
     cT[slot] = T
     cfam[slot] = fam
+    # the same endpoint by a shorter word: store it too (finish re-solves its multiplier)
+    w2 = np.empty(m, np.int64)
+    d2 = np.empty(m)
+    for q in range(m):
+        w2[q] = cw[slot, q]
+        d2[q] = cd[slot, q]
+    T2 = shortcut(tw, w2, d2, m)
+    # judged again on its own size: a whole turn dropped from a near miss can leave a
+    # shorter path that misses the goal by more than its (smaller) tolerance
+    if T2 < T * (1.0 - 1e-12) and endpoint_ok(tw, w2, d2, m, gx, gy, gth):
+        if ncand < cw.shape[0]:
+            s2 = ncand
+            ncand += 1
+            for q in range(m):
+                cw[s2, q] = w2[q]
+                cd[s2, q] = d2[q]
+            cn[s2] = m
+            cmu[s2, 0] = cmu[slot, 0]
+            cmu[s2, 1] = cmu[slot, 1]
+            cmu[s2, 2] = cmu[slot, 2]
+            cT[s2] = T2
+            cfam[s2] = fam
+            T = T2
     return ncand, T
+
+
+@njit(cache=True)
+def shortcut(tw, word, dur, n):  # pragma: no cover - compiled
+    """Shorten rotation segments without moving any pose after them; returns the new time.
+
+    A rotation about a body-fixed centre by a whole turn is the identity, and by an angle
+    ``φ`` it equals the rotation about the same centre the other way by ``2π - |φ|``. So a
+    segment of control ``u`` turning ``|φ| > 2π`` loses its whole turns, and one turning
+    more than half a turn is replaced by a control ``v`` with the same body centre and
+    the opposite sense when that is shorter in time (``(2π - |φ|)/|ω_v| < |φ|/|ω_u|``):
+    the diff drive's and Reeds–Shepp's spins and reverse arcs. Both are exact identities
+    of SE(2), so the endpoint is unchanged and the new path is strictly shorter; e.g. the
+    far near-straight diff-drive goal ``(1e6, 1e-4, 0)`` reached by ``L F L`` with a final
+    turn of ``2π - 1e-10`` becomes ``L F R`` with ``1e-10``. ``word``/``dur`` change in place.
+    """
+    T = 0.0
+    for q in range(n):
+        u = word[q]
+        wu = tw[u, 2]
+        if wu != 0.0:
+            per = 2.0 * math.pi / abs(wu)
+            if dur[q] >= per:
+                dur[q] -= per * math.floor(dur[q] / per)
+            phi = abs(wu) * dur[q]
+            if phi > math.pi:
+                cux = -tw[u, 1] / wu
+                cuy = tw[u, 0] / wu
+                best = dur[q]
+                bv = u
+                for v in range(tw.shape[0]):
+                    wv = tw[v, 2]
+                    if wv * wu >= 0.0:
+                        continue
+                    cvx = -tw[v, 1] / wv
+                    cvy = tw[v, 0] / wv
+                    if abs(cvx - cux) + abs(cvy - cuy) > 1e-12 * (1.0 + abs(cux) + abs(cuy)):
+                        continue
+                    t = (2.0 * math.pi - phi) / abs(wv)
+                    if t < best:
+                        best = t
+                        bv = v
+                word[q] = bv
+                dur[q] = best
+        T += dur[q]
+    return T
