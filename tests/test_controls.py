@@ -121,3 +121,17 @@ def test_reversible():
     assert systems.differential_drive().is_reversible
     assert systems.omnidirectional().is_reversible
     assert not systems.dubins().is_reversible
+
+
+def test_chattering_translations():
+    """Averages of two opposite rotations that the set lacks (references §2.6): the Dubins
+    ``L``/``R`` pair without ``S`` relaxes to ``S``; with ``S``, or for spins in place, none."""
+    from ksynth import systems
+
+    lr = System([Control("L", (2.0, 0.0, 1.0)), Control("R", (2.0, 0.0, -1.0))])
+    assert np.allclose(lr.chattering_translations(), [[2.0, 0.0]])
+    assert systems.dubins().chattering_translations().shape == (0, 2)
+    assert systems.differential_drive().chattering_translations().shape == (0, 2)
+    # unequal rates: the average that cancels the rotation, λ ω_a + (1 - λ) ω_b = 0
+    ab = System([Control("A", (1.0, 0.0, 2.0)), Control("B", (0.0, 1.0, -1.0))])
+    assert np.allclose(ab.chattering_translations(), [[1 / 3, 2 / 3]])

@@ -349,6 +349,17 @@ class System:
         """Control names, in order."""
         return tuple(c.name for c in self.controls)
 
+    def chattering_translations(self) -> NDArray[np.float64]:
+        """The translations that chattering between two rotations gives and the set lacks.
+
+        The slice ``ω = 0`` of the convex hull of the twists is the polygon of relaxed pure
+        translations (Filippov relaxation; references §2.6); its vertices that are not
+        translations of the set (and move) are averages of two rotations of opposite sense,
+        the averaged controls of chattering (the Dubins ``L`` and ``R`` average to ``S``).
+        Returns them as body velocities ``(vx, vy)``, shape (k, 2); k = 0 for most sets.
+        """
+        return _chattering_translations(self.twists)
+
     @property
     def twists(self) -> NDArray[np.float64]:
         """All twists, shape (m, 3) in 2-D or (m, 6) in 3-D."""
@@ -447,3 +458,55 @@ class System:
 
     def __repr__(self) -> str:
         return f"System({self.name!r}, controls=[{', '.join(self.names)}], dim={self.dim})"
+
+
+def _chattering_translations(tw: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Translations that are averages of two rotations but not in the set's own hull.
+
+    The slice ``ω = 0`` of the convex hull of the twists is the polygon of relaxed pure
+    translations (references §2.6); its vertices that are not translations of the set (and
+    move) are the averaged controls of chattering. Returns them, shape (k, 2).
+    """
+    rot = tw[:, 2] != 0
+    real = [tw[i, :2] for i in range(len(tw)) if not rot[i]]
+    pts = list(real)
+    idx = np.flatnonzero(rot)
+    for a in idx:
+        for b in idx:
+            if a < b and tw[a, 2] * tw[b, 2] < 0:
+                lam = tw[b, 2] / (tw[b, 2] - tw[a, 2])
+                pts.append(lam * tw[a, :2] + (1 - lam) * tw[b, :2])
+    if not pts:
+        return np.zeros((0, 2))
+    hull = _hull(np.array(pts))
+    scale = float(np.abs(tw[:, :2]).max()) or 1.0
+    out = []
+    for v in hull:
+        if np.hypot(*v) <= 1e-12 * scale:
+            continue
+        if any(np.abs(v - r).max() <= 1e-12 * scale for r in real):
+            continue
+        out.append(v)
+    return np.array(out).reshape(-1, 2)
+
+
+def _hull(p: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """Vertices of the convex hull of 2-D points (monotone chain; degenerate sets kept)."""
+    pts = sorted({(round(float(x), 15), round(float(y), 15)) for x, y in p})
+    if len(pts) <= 2:
+        return [np.array(q) for q in pts]
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for q in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 1e-15:
+            lower.pop()
+        lower.append(q)
+    upper: list[tuple[float, float]] = []
+    for q in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 1e-15:
+            upper.pop()
+        upper.append(q)
+    return [np.array(q) for q in lower[:-1] + upper[:-1]]

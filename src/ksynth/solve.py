@@ -691,58 +691,6 @@ def _normalise(tw_user: Array) -> _Norm:
     return norm
 
 
-def _virtual_translations(tw: Array) -> Array:
-    """Translations that are averages of two rotations but not in the set's own hull.
-
-    The slice ``ω = 0`` of the convex hull of the twists is the polygon of relaxed pure
-    translations (references §2.6); its vertices that are not translations of the set (and
-    move) are the averaged controls of chattering. Returns them, shape (k, 2).
-    """
-    rot = tw[:, 2] != 0
-    real = [tw[i, :2] for i in range(len(tw)) if not rot[i]]
-    pts = list(real)
-    idx = np.flatnonzero(rot)
-    for a in idx:
-        for b in idx:
-            if a < b and tw[a, 2] * tw[b, 2] < 0:
-                lam = tw[b, 2] / (tw[b, 2] - tw[a, 2])
-                pts.append(lam * tw[a, :2] + (1 - lam) * tw[b, :2])
-    if not pts:
-        return np.zeros((0, 2))
-    hull = _hull(np.array(pts))
-    scale = float(np.abs(tw[:, :2]).max()) or 1.0
-    out = []
-    for v in hull:
-        if np.hypot(*v) <= 1e-12 * scale:
-            continue
-        if any(np.abs(v - r).max() <= 1e-12 * scale for r in real):
-            continue
-        out.append(v)
-    return np.array(out).reshape(-1, 2)
-
-
-def _hull(p: Array) -> list[Array]:
-    """Vertices of the convex hull of 2-D points (monotone chain; degenerate sets kept)."""
-    pts = sorted({(round(float(x), 15), round(float(y), 15)) for x, y in p})
-    if len(pts) <= 2:
-        return [np.array(q) for q in pts]
-
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 1e-15:
-            lower.pop()
-        lower.append(q)
-    upper: list[tuple[float, float]] = []
-    for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 1e-15:
-            upper.pop()
-        upper.append(q)
-    return [np.array(q) for q in lower[:-1] + upper[:-1]]
-
-
 def _path_from(
     system: System, st: Array, word: Sequence[int], durs: Sequence[float], meta: dict[str, Any]
 ) -> Path:
@@ -767,7 +715,7 @@ def _pmp(
     centres = np.stack([-tw_user[rot, 1] / tw_user[rot, 2], tw_user[rot, 0] / tw_user[rot, 2]], -1)
     if rot.all() and np.abs(centres - centres[0]).max() <= 1e-12 * (1.0 + np.abs(centres).max()):
         return _single_centre(system, st, gl, g, centres[0], t0, tol)
-    virtual = _virtual_translations(tw_user)
+    virtual = system.chattering_translations()
     best = _search(system, st, g, bound, opts)
     if len(virtual):
         relaxed = System(

@@ -449,10 +449,9 @@ def _check_chattering(
     """
     from ..controls import Control
     from ..errors import ControlSetError
-    from ..solve import _virtual_translations
     from .oracle import ClosedForm
 
-    virtual = _virtual_translations(system.twists)
+    virtual = system.chattering_translations()
     if not len(virtual):
         return
     relaxed = System(
