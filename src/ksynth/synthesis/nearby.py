@@ -726,7 +726,9 @@ def boundary_along(
     DomainError
         A zero ``direction`` (``NonPositiveError``, a subclass, for ``max_distance <= 0``).
     UnreachableGoalError, NoMinimizerError
-        (systems without a closed form) No shortest path from ``start``.
+        (systems without a closed form) No shortest path from ``start``, or from a point
+        of the ray where the walk runs the full search (the ray enters a set without a
+        shortest path).
 
     Examples
     --------
