@@ -14,7 +14,7 @@ from ksynth._kernels.search import driver, store
 
 def test_kernels_use_the_stamped_locator():
     stamped = (_numba_cache._UserDir, _numba_cache._InTree, _numba_cache._UserWide)
-    for k in (driver.regular_stage, driver.finish, store.add_candidate):
+    for k in (driver.exact_stage, driver.regular_stage, driver.finish, store.add_candidate):
         loc = k._cache._impl.locator
         assert isinstance(loc, stamped)
         assert loc.get_source_stamp() == _numba_cache.kernel_stamp()

@@ -64,11 +64,8 @@ def search(
     parallel compile of it). Returns ``(ncand, Tub)``.
     """
     gx, gy, gth, Tub = float(gx), float(gy), float(gth), float(Tub)
-    ncand, Tub = whirl_stage(body, gx, gy, gth, Tub, int(maxrev), store, 0)
-    arcs = arcs_of(body, gx, gy, gth)
-    store.counters[4] = arcs.i.shape[0]
-    ncand, Tub = singular_stage(
-        body, arcs, gx, gy, gth, Tub, int(maxev), int(nseg_max), store, ncand
+    ncand, Tub, arcs = exact_stage(
+        body, gx, gy, gth, Tub, int(maxrev), int(maxev), int(nseg_max), store
     )
     if before_regular is not None:
         before_regular()
@@ -132,12 +129,18 @@ def _compile_regular() -> None:
 
 
 @njit(cache=True)
-def whirl_stage(body, gx, gy, gth, Tub, maxrev, store, ncand):  # pragma: no cover - compiled
-    """The ``k = 0`` family (:func:`.whirls.whirls`); returns ``(ncand, Tub)``."""
-    return whirls(
+def exact_stage(body, gx, gy, gth, Tub, maxrev, maxev, nseg_max, store):  # pragma: no cover
+    """The families solved exactly: whirls (:func:`.whirls.whirls`), then the singular
+    multipliers on every arc. One kernel, so their shared callees (the candidate store,
+    Newton) are compiled and optimised once. Returns ``(ncand, Tub, arcs)``."""
+    ncand, Tub = whirls(
         body.tw, body.cb, body.rot, gx, gy, gth, Tub, maxrev, store.cw, store.cd, store.cn,
-        store.cmu, store.cT, store.cfam, ncand,
+        store.cmu, store.cT, store.cfam, np.int64(0),
     )  # fmt: skip
+    arcs = arcs_of(body, gx, gy, gth)
+    store.counters[4] = arcs.i.shape[0]
+    ncand, Tub = singular_stage(body, arcs, gx, gy, gth, Tub, maxev, nseg_max, store, ncand)
+    return ncand, Tub, arcs
 
 
 @njit(cache=True)
