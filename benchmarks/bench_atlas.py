@@ -108,16 +108,20 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         if args.quick:
-            dubins_to_zarr(tmp, 128, 16, rows)
-            diff_drive_scaling(tmp, 9, 8, rows)
+            parts = [(dubins_to_zarr, 128, 16), (diff_drive_scaling, 9, 8)]
         else:
-            dubins_to_zarr(tmp, 512, 128, rows)
-            dubins_to_zarr(tmp, 1001, 64, rows)
-            diff_drive_scaling(tmp, args.dd_resolution, args.dd_slices, rows)
+            parts = [(dubins_to_zarr, 512, 128), (dubins_to_zarr, 1001, 64),
+                     (diff_drive_scaling, args.dd_resolution, args.dd_slices)]  # fmt: skip
+        for f, res, nt in parts:
+            n = len(rows)
+            f(tmp, res, nt, rows)
+            for a, b in rows[n:]:  # as measured, in case a later part fails
+                print(f"  {a}: {b}", flush=True)
     rows.append(("peak RSS of the client process", f"{_rss_mb():.0f} MB"))
     import os
 
     rows.append(("machine", f"{os.cpu_count()} CPUs; numba threads per worker: 1"))
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
     w = max(len(a) for a, _ in rows)
     for a, b in rows:
         print(f"{a:<{w}}  {b}")

@@ -337,20 +337,26 @@ def _cmd_atlas(args: argparse.Namespace) -> int:
     else:
         n = args.theta_count or 64
         thetas = [-math.pi + 2 * math.pi * (k + 1) / n for k in range(n)] if n > 1 else [0.0]
-    from .synthesis.atlas import atlas
+    from .synthesis.atlas import AtlasInterruptedError, atlas
 
     t0 = time.perf_counter()
-    ds = atlas(
-        system,
-        thetas,
-        extent=args.extent,
-        resolution=args.resolution,
-        chunks=tuple(args.chunks) if args.chunks else None,
-        client=args.scheduler,
-        store=args.out,
-        progress=not args.quiet,
-        workers=args.workers,
-    )
+    try:
+        ds = atlas(
+            system,
+            thetas,
+            extent=args.extent,
+            resolution=args.resolution,
+            chunks=tuple(args.chunks) if args.chunks else None,
+            client=args.scheduler,
+            store=args.out,
+            progress=not args.quiet,
+            workers=args.workers,
+        )
+    except (AtlasInterruptedError, KeyboardInterrupt) as exc:
+        why = "interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc)
+        print(f"\nksynth: {why}; the chunks stored in {args.out} are kept: run the same "
+              "command again to resume", file=sys.stderr)  # fmt: skip
+        return 130 if isinstance(exc, KeyboardInterrupt) else 1
     sizes = " × ".join(f"{d} {ds.sizes[d]}" for d in ("theta", "y", "x"))
     print(f"atlas of {system.name}: {sizes}, {ds.sizes['word']} words ({ds.attrs['method']})")
     print(f"wrote {args.out} in {time.perf_counter() - t0:.2f} s")
