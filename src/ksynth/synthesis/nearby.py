@@ -293,7 +293,10 @@ def _reduce(word: IntArray, dur: Array, drop: float) -> tuple[IntArray, Array]:
 def _word_of(s: _Sys, path: Path) -> _Word:
     """The (reduced) word of a path with its multiplier from ``A(t) μ = 1``."""
     idx = np.array([s.system.index(c) for c in path.controls], dtype=np.int64)
-    word, dur = _reduce(idx, np.asarray(path.durations, dtype=np.float64), 0.0)
+    d = np.asarray(path.durations, dtype=np.float64)
+    # segments at the rounding level of the path's length are dropped (Newton restores
+    # the endpoint); kept, they would count as vanishing at every step
+    word, dur = _reduce(idx, d, 1e-13 * (1.0 + float(d.sum())))
     mu = np.full(3, np.nan)
     if len(word) >= 3:
         _kern().lagrange_mu(s.tw, word, dur, len(word), mu)
