@@ -169,7 +169,7 @@ def test_kill_a_worker_then_the_client_and_resume(cluster, tmp_path):
     assert not t.is_alive()
     done1 = store_mod.done_blocks(st)
     assert 0 < len(done1) < total, "the run was not interrupted mid-way"
-    assert errors and isinstance(errors[0], AtlasInterruptedError | Exception)
+    assert errors and isinstance(errors[0], AtlasInterruptedError), errors
     with pytest.raises(DomainError, match="unfinished"):
         open_atlas(st)
     cluster.wait_for_workers(2, timeout=60)
