@@ -236,15 +236,26 @@ class SynthesisMap:
         )
 
     # -- drawing ----------------------------------------------------------------------
-    def plot(self, ax: Any = None, *, legend: bool = True, curves: bool = True) -> Any:
+    def plot(
+        self, ax: Any = None, *, legend: bool = True, curves: bool = True,
+        vector: bool | None = None,
+    ) -> Any:  # fmt: skip
         """Draw the regions coloured by label, the curves by kind, and the goal.
 
-        Cut curves are solid black, jump curves dashed red, degenerate curves dotted blue.
-        Returns the matplotlib Axes.
+        Curves in the styles of :data:`ksynth.style.CURVE_STYLE`; regions as vector
+        polygons bounded by the curves when shapely is installed (``vector=False``: the
+        grid's labels as a raster). Returns the matplotlib Axes.
         """
         from .plotting import plot_map
 
-        return plot_map(self, ax, legend=legend, curves=curves)
+        return plot_map(self, ax, legend=legend, curves=curves, vector=vector)
+
+    def vector_regions(self) -> dict[frozenset[str], Any]:
+        """The regions as shapely polygons bounded by the switching curves (needs shapely);
+        see :func:`ksynth.synthesis.vector.vector_regions`."""
+        from .vector import vector_regions
+
+        return vector_regions(self)
 
     # -- data -------------------------------------------------------------------------
     def to_xarray(self) -> Any:

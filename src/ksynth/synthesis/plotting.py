@@ -17,12 +17,34 @@ def _curve_style(kind: str) -> dict[str, Any]:
     return {"color": colour, "ls": _DASH[dash], "lw": 0.8 * width}
 
 
-def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bool = True) -> Any:
+def _fill(ax: Any, shape: Any, colour: Any) -> None:
+    """Fill a shapely (Multi)Polygon, holes included, as vector paths."""
+    import numpy as np
+    import shapely
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    for part in shapely.get_parts(shape):
+        if part.geom_type != "Polygon" or part.is_empty:
+            continue
+        rings = [np.asarray(part.exterior.coords)] + [np.asarray(r.coords) for r in part.interiors]
+        path = MplPath.make_compound_path(*(MplPath(r, closed=True) for r in rings))
+        ax.add_patch(PathPatch(path, facecolor=colour, edgecolor=colour, lw=0.3))
+
+
+def plot_map(
+    m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bool = True,
+    vector: bool | None = None,
+) -> Any:  # fmt: skip
     """Regions coloured by label (legend with word names), curves by kind, the goal marked.
 
     The convention (goal at the origin with heading 0, start heading θ fixed) is stated by
     the caller once per figure (:data:`ksynth.synthesis.CONVENTION`); axes are in the
     units of the system's lengths (turning radii for the cars of radius 1).
+
+    ``vector`` (default: when shapely is installed) fills the regions as polygons bounded
+    by the switching curves (:func:`ksynth.synthesis.vector.vector_regions`), for figures
+    that scale; ``False`` draws the grid's labels as a raster.
     """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
@@ -40,8 +62,19 @@ def plot_map(m: SynthesisMap, ax: Any = None, *, legend: bool = True, curves: bo
     cmap = ListedColormap([colour[j] for j in range(len(m.tie_classes))])
     dx, dy = m.x[1] - m.x[0], m.y[1] - m.y[0]
     ext = (m.x[0] - dx / 2, m.x[-1] + dx / 2, m.y[0] - dy / 2, m.y[-1] + dy / 2)
-    ax.imshow(m.tie, origin="lower", extent=ext, cmap=cmap, interpolation="nearest",
-              vmin=-0.5, vmax=len(m.tie_classes) - 0.5)  # fmt: skip
+    if vector is None:
+        import importlib.util
+
+        vector = importlib.util.find_spec("shapely") is not None
+    if vector:
+        from .vector import vector_regions
+
+        index = {lab: j for j, lab in enumerate(m.tie_classes)}
+        for lab, shape in vector_regions(m).items():
+            _fill(ax, shape, colour[index[lab]])
+    else:
+        ax.imshow(m.tie, origin="lower", extent=ext, cmap=cmap, interpolation="nearest",
+                  vmin=-0.5, vmax=len(m.tie_classes) - 0.5)  # fmt: skip
     handles: list[Any] = []
     for j in order:
         r = m.regions[j]
