@@ -646,7 +646,7 @@ def test_shortest_path_rejects_batches():
 
 
 def test_import_is_lazy():
-    code = "import sys, ksynth, ksynth.dubins; assert 'ksynth._dubins_kernels' not in sys.modules"
+    code = "import sys, ksynth, ksynth.dubins; assert 'ksynth._kernels.dubins' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -36,5 +36,5 @@ def test_stamp_covers_every_kernel_file(tmp_path, monkeypatch):
 
 def test_the_kernel_files_are_the_kernel_modules():
     names = {p.name for p in _numba_cache._kernel_files()}
-    assert {"store.py", "driver.py", "_kernels.py", "_pmp_kernels.py"} <= names
+    assert {"store.py", "driver.py", "geometry.py", "pmp.py", "dubins.py"} <= names
     assert "cli.py" not in names and "solve.py" not in names

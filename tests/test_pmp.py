@@ -853,7 +853,8 @@ def test_bad_input_raises():
 
 
 def test_pmp_imports_only_numpy_and_lower_modules():
-    """pmp imports numpy and the modules below it, never a solver (or scipy)."""
+    """pmp imports numpy and the modules below it (its kernels through the loader), never a
+    solver (or scipy)."""
     import ast
 
     tree = ast.parse(open(pmp.__file__).read())
@@ -865,7 +866,7 @@ def test_pmp_imports_only_numpy_and_lower_modules():
             found.add("." * node.level + (node.module or ""))
     allowed = {
         "__future__", "math", "dataclasses", "itertools", "typing", "numpy", "numpy.typing",
-        ".", "._validate", ".controls", ".errors", ".path", ".geometry",
+        ".", "._kernels", "._validate", ".controls", ".errors", ".path", ".geometry",
     }  # fmt: skip
     assert found <= allowed, found - allowed
 

@@ -107,7 +107,7 @@ def test_word_table():
     assert cusps[:8] == [0] * 8  # CSC has no cusp; C|C|C has two
     assert all(c == 2 for c in cusps[8:12])
     # the kernel simulates clamped candidates with its own curvature table: the same words
-    from ksynth import _reeds_shepp_kernels as kern
+    from ksynth._kernels import reeds_shepp as kern
 
     for k, letters in enumerate(rs.LETTERS):
         kappa = [{"L": 1.0, "S": 0.0, "R": -1.0}[c] for c in letters]

@@ -4,8 +4,8 @@ numba keys a cached kernel on the source of the file that defines it, but a kern
 calls kernels of other modules carries their compiled code too: after an edit of
 ``_kernels/search/store.py`` the cached ``driver.regular_stage`` would still run the old
 ``add_candidate`` (found the hard way). This locator stamps every ksynth kernel with one
-hash of all of ksynth's kernel sources (``*_kernels.py`` and everything under
-``_kernels/``), so a change anywhere among them recompiles all of them once. Functions of
+hash of all of ksynth's kernel sources (everything under ``_kernels/``), so a change
+anywhere among them recompiles all of them once. Functions of
 other packages keep numba's own locators. Installed by :func:`ksynth._compile_notice.install`,
 which every kernel module calls before it defines a kernel.
 """
@@ -23,9 +23,7 @@ _ROOT = Path(__file__).resolve().parent
 
 
 def _kernel_files() -> list[Path]:
-    files = [p for p in _ROOT.rglob("*.py") if p.name.endswith("_kernels.py")]
-    files += list((_ROOT / "_kernels").rglob("*.py"))
-    return sorted(set(files))
+    return sorted((_ROOT / "_kernels").rglob("*.py"))
 
 
 @functools.lru_cache(maxsize=8)

@@ -5,7 +5,7 @@ The Dubins car moves forward at unit speed with turning radius ``ρ``; its contr
 :func:`ksynth.systems.dubins`. Dubins (1957) showed that a shortest path is one of six
 words, CSC (``LSL, RSR, LSR, RSL``) or CCC (``RLR, LRL``); the closed forms are those of
 Shkel & Lumelsky (2001) and LaValle (2006, §15.3.1), references §4.1, written here as a
-tangent-circle construction in the start frame (see :mod:`ksynth._dubins_kernels`).
+tangent-circle construction in the start frame (see :mod:`ksynth._kernels.dubins`).
 
 Conventions (references §0.1)
 -----------------------------
@@ -80,6 +80,7 @@ from ._closed_form import (
     scalar_query,
     trusted_path,
 )
+from ._kernels import load
 from .controls import Control, System
 from .errors import ShapeError
 from .path import Path
@@ -118,9 +119,7 @@ def _k() -> ModuleType:
     """The numba kernels, imported (and loaded from numba's cache) on first use."""
     global _kernels
     if _kernels is None:
-        from . import _dubins_kernels
-
-        _kernels = _dubins_kernels
+        _kernels = load("dubins")
     return _kernels
 
 

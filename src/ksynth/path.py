@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from ._kernels import load
 from .controls import Control, System
 from .errors import DimensionMismatchError, DomainError, ShapeError, UnknownControlError
 from .geometry import se2, se3
@@ -567,7 +568,7 @@ class PathBatch:
         vectorized flow per segment slot.
         """
         if self._system.dim == 2:
-            from .geometry._kernels import batch_end_se2  # numba: compiled on first use
+            batch_end_se2 = load("geometry").batch_end_se2  # numba: compiled on first use
 
             k = self._controls.shape[-1]
             out = np.empty((*self.shape, 3))

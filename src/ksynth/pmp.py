@@ -82,7 +82,7 @@ works in the units of the length ``ℓ = max |v| / max |ω|`` over the controls 
 turning radius of a car): twists ``(v, ω ℓ)``, times and lengths ``/ ℓ``, multiplier
 ``(k, c / ℓ)``; rank decisions, the family search and the tests are made there, so the
 verdict does not depend on the scale. Planar models and the
-closed-form extremes run in numba kernels (:mod:`ksynth._pmp_kernels`, loaded on the first
+closed-form extremes run in numba kernels (:mod:`ksynth._kernels.pmp`, loaded on the first
 certificate, so ``import ksynth.pmp`` needs numpy only); the numpy reference formulas are
 kept beside them and tested against them. :func:`certify_batch` is numpy over the path
 axis.
@@ -104,6 +104,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from ._kernels import load
 from .controls import Control, System
 from .errors import (
     DimensionMismatchError,
@@ -483,12 +484,10 @@ _kernels: Any = None
 
 
 def _kern() -> Any:
-    """The numba kernels (:mod:`ksynth._pmp_kernels`), imported on first use."""
+    """The numba kernels (:mod:`ksynth._kernels.pmp`), imported on first use."""
     global _kernels
     if _kernels is None:
-        from . import _pmp_kernels
-
-        _kernels = _pmp_kernels
+        _kernels = load("pmp")
     return _kernels
 
 

@@ -117,6 +117,7 @@ from ._closed_form import (
     scalar_query,
     trusted_path,
 )
+from ._kernels import load
 from .controls import Control, System
 from .errors import ShapeError
 from .path import Path, format_word
@@ -198,9 +199,7 @@ def _k() -> ModuleType:
     """The numba kernels, imported (and loaded from numba's cache) on first use."""
     global _kernels
     if _kernels is None:
-        from . import _reeds_shepp_kernels
-
-        _kernels = _reeds_shepp_kernels
+        _kernels = load("reeds_shepp")
     return _kernels
 
 

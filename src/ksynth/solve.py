@@ -104,6 +104,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate
+from ._kernels import load
 from .controls import Control, System
 from .errors import (
     ControlSetError,
@@ -756,7 +757,7 @@ def _search(
     system: System, st: Array, g: Array, bound: float | None, opts: dict[str, Any]
 ) -> tuple[float, Path] | None:
     """Run the compiled search; return the shortest certified candidate (user units)."""
-    from ._kernels.search import driver as K
+    K = load("search.driver")
 
     nm = _normalise(system.twists)
     gx, gy = g[0] / nm.lscale, g[1] / nm.lscale

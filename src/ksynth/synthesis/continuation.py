@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels import load
 from ..controls import System
 from ..errors import KsynthError, NoMinimizerError, UnreachableGoalError
 from ..path import Path
@@ -145,7 +146,7 @@ class _Polisher:
         self, words: list[tuple[int, ...]], dur: Array, mu: Array, goals: Array
     ) -> tuple[Array, Array, NDArray[np.bool_]]:
         """Polish each ``(word, dur, mu)`` towards its goal; return ``dur, mu, ok``."""
-        from ._continuation_kernels import polish_batch
+        polish_batch = load("continuation").polish_batch
 
         p = len(words)
         wa = np.full((p, self.kmax), 0, dtype=np.int64)

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._kernels import load
 from ..controls import System
 from ..errors import (
     DimensionMismatchError,
@@ -269,9 +270,7 @@ def _kern() -> Any:
     """The compiled kernels (imported, hence compiled or loaded, on first use)."""
     global _KERNELS
     if _KERNELS is None:
-        from . import _nearby_kernels
-
-        _KERNELS = _nearby_kernels
+        _KERNELS = load("nearby")
     return _KERNELS
 
 
@@ -977,7 +976,7 @@ def _vanishing_tangent(
 def _goal_frame_mu(s: _Sys, p: Array, idx: NDArray[np.intp], dur: Array) -> Array:
     """PMP multiplier ``(k1, k2, c)`` (goal frame) of the path ``idx, dur`` from start ``p``.
 
-    From ``A(t) μ = 1`` in the start's frame (:func:`_nearby_kernels.lagrange_mu`), moved to
+    From ``A(t) μ = 1`` in the start's frame (:func:`ksynth._kernels.nearby.lagrange_mu`), moved to
     the goal frame: ``k = R(θ) k'``, ``c = λ3 - (k1 y - k2 x)``. NaN if not unique.
     """
     keep = (np.asarray(idx) >= 0) & (np.asarray(dur) > 0)

@@ -20,6 +20,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels import load
 from ..controls import System
 from ..errors import ControlSetError
 from ..path import Path
@@ -119,7 +120,7 @@ def multipliers(
     Compiled (numba, parallel over paths): Cramer's rule on ``A`` for three active rows,
     on the normal equations for more.
     """
-    from ._kernels import batch_multipliers
+    batch_multipliers = load("synthesis").batch_multipliers
 
     n = controls.shape[0]
     mu = np.empty((n, 3))

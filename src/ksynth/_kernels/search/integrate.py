@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ...geometry._kernels import flow_step, wrap
+from ..geometry import flow_step, wrap
 from .common import EPS_D, INF, TIE_H, TWO_PI, mod2pi
 
 

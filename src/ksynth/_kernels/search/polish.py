@@ -8,7 +8,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ...geometry._kernels import flow_step, wrap
+from ..geometry import flow_step, wrap
 from .common import INF, TWO_PI, mod2pi
 from .integrate import coef, forward, hval
 

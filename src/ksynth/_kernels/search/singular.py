@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ...geometry._kernels import wrap
+from ..geometry import wrap
 from .common import TIE_SING, TWO_PI
 from .integrate import hval, integrate, select, valid_among, visit
 from .store import add_candidate

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ...geometry._kernels import wrap
+from ..geometry import wrap
 from .common import INF
 from .integrate import endpoint_ok, forward
 from .polish import polish

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .._kernels.search.polish import margin as _margin
-from .._kernels.search.polish import polish as _polish
+from .search.polish import margin as _margin  # the kernel has an argument named margin
+from .search.polish import polish as _polish
 
 
 @njit(cache=True, parallel=True)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..geometry._kernels import flow_cs
+from .geometry import flow_cs
 
 MAX_ROWS = 8  # segments per path handled by batch_multipliers
 
@@ -28,7 +28,7 @@ def batch_multipliers(start, controls, durations, twists, mu, residual):  # prag
     Exactly three active rows: Cramer on ``A``. More: normal equations ``AᵀA μ = Aᵀ1``.
     Fewer, or a singular system (relative determinant below 1e-12), or more than
     ``MAX_ROWS`` active segments: NaN. Poses advance by the shared exact flow step
-    (:func:`ksynth.geometry._kernels.flow_cs`).
+    (:func:`ksynth._kernels.geometry.flow_cs`).
     """
     n, k = controls.shape
     chunks = 64  # buffers are allocated per chunk, not per path

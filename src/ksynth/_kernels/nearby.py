@@ -5,7 +5,7 @@ word ``word[:n]`` of control indices with durations ``dur[:n]`` runs from the id
 the goal ``g = start⁻¹ ∘ goal``, and ``mu = (k1, k2, λ3)`` is its multiplier there
 (``H_u(identity) = μ · tw[u]``). Newton's method (:func:`_polish`) and the exact maximum
 condition (:func:`_margin`) are those of the continuation, reused through
-:mod:`ksynth.synthesis._continuation_kernels`; this module only wraps them for one word
+:mod:`ksynth._kernels.search.polish`; this module only wraps them for one word
 (or a few) at a time, without the parallel batch.
 """
 
@@ -16,8 +16,9 @@ import math
 import numpy as np
 from numba import njit
 
-from ..geometry._kernels import flow_step as _flow
-from ._continuation_kernels import _margin, _polish
+from .geometry import flow_step as _flow
+from .search.polish import margin as _margin
+from .search.polish import polish as _polish
 
 #: Fields of the ``out`` row of :func:`continue_word`.
 RES, MARGIN, LAG, LENGTH, SHORTEST, SLOT = range(6)

@@ -47,7 +47,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._compile_notice import install as _notice
+from .._compile_notice import install as _notice
 
 _notice()  # say once on stderr when these kernels compile (first use after install)
 
