@@ -6,6 +6,12 @@ A body twist is ``(v, ω)`` of shape ``(..., 6)``, linear part first, as in Murr
 Sastry (1994) and Lynch & Park (2017): ``v`` is the body-frame velocity of the body
 origin, ``ω`` the body-frame angular velocity.
 
+Poses people type: :func:`pose` builds them from a position and roll, pitch, yaw, and
+:func:`as_xyzrpy` reads them back. The angle convention, the same everywhere in ksynth:
+**intrinsic z-y'-x''** (yaw ψ about z, then pitch θ about the new y, then roll φ about the
+newest x), i.e. ``R = Rz(ψ) Ry(θ) Rx(φ)``, the aerospace (Tait–Bryan) and ROS convention;
+scipy's ``Rotation.from_euler("ZYX", [yaw, pitch, roll])``.
+
 The seed paper's *point form* describes a pose by three points ``(p_o, p_x, p_y)`` with
 ``p_x = p_o + R e_x`` and ``p_y = p_o + R e_y`` (references §6.1); see :func:`to_points`
 and :func:`from_points`.
@@ -29,6 +35,7 @@ from ..errors import DomainError
 
 __all__ = [
     "as_rp",
+    "as_xyzrpy",
     "compose",
     "exp",
     "flow",
@@ -38,6 +45,7 @@ __all__ = [
     "hat",
     "identity",
     "inverse",
+    "pose",
     "relative",
     "rotation_angle",
     "to_points",
@@ -67,6 +75,82 @@ def _hat(w: Array) -> Array:
         ],
         axis=-2,
     )
+
+
+def pose(
+    x: ArrayLike = 0.0, y: ArrayLike = 0.0, z: ArrayLike = 0.0,
+    roll: ArrayLike = 0.0, pitch: ArrayLike = 0.0, yaw: ArrayLike = 0.0,
+) -> Array:  # fmt: skip
+    """Homogeneous poses ``(..., 4, 4)`` from positions and roll, pitch, yaw (radians).
+
+    ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (intrinsic z-y'-x'', see the module docstring); all
+    six arguments broadcast.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ksynth import se3
+    >>> T = se3.pose(1.0, 2.0, 3.0, yaw=np.pi / 2)          # a quarter turn about z
+    >>> np.round(T, 12) + 0.0                            # (+ 0.0: no negative zeros)
+    array([[ 0., -1.,  0.,  1.],
+           [ 1.,  0.,  0.,  2.],
+           [ 0.,  0.,  1.,  3.],
+           [ 0.,  0.,  0.,  1.]])
+    >>> se3.pose([0.0, 1.0], 0, 0, pitch=[0.1, 0.2]).shape   # a stack of two
+    (2, 4, 4)
+    """
+    vals = [finite(v, n) for v, n in ((x, "x"), (y, "y"), (z, "z"), (roll, "roll"),
+                                      (pitch, "pitch"), (yaw, "yaw"))]  # fmt: skip
+    lead = broadcast(
+        *((n, v, 0) for n, v in zip(("x", "y", "z", "roll", "pitch", "yaw"), vals, strict=True))
+    )
+    x_, y_, z_, r, p, w = (np.broadcast_to(v, lead) for v in vals)
+    cr, sr, cp, sp, cw, sw = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(w), np.sin(w)
+    out = np.zeros((*lead, 4, 4))
+    out[..., 0, 0] = cw * cp
+    out[..., 0, 1] = cw * sp * sr - sw * cr
+    out[..., 0, 2] = cw * sp * cr + sw * sr
+    out[..., 1, 0] = sw * cp
+    out[..., 1, 1] = sw * sp * sr + cw * cr
+    out[..., 1, 2] = sw * sp * cr - cw * sr
+    out[..., 2, 0] = -sp
+    out[..., 2, 1] = cp * sr
+    out[..., 2, 2] = cp * cr
+    out[..., 0, 3] = x_
+    out[..., 1, 3] = y_
+    out[..., 2, 3] = z_
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def as_xyzrpy(pose: ArrayLike) -> Array:
+    """``(x, y, z, roll, pitch, yaw)`` of poses ``(..., 4, 4)``, shape ``(..., 6)``.
+
+    The inverse of :func:`pose`, with roll and yaw in ``(-π, π]`` and pitch in
+    ``[-π/2, π/2]``. At pitch ``±π/2`` (gimbal lock) only ``yaw ∓ roll`` is defined; roll is
+    then 0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ksynth import se3
+    >>> np.round(se3.as_xyzrpy(se3.pose(1, 2, 3, 0.1, -0.2, 0.3)), 12)
+    array([ 1. ,  2. ,  3. ,  0.1, -0.2,  0.3])
+    """
+    m = finite(pose, "pose", (4, 4))
+    R = m[..., :3, :3]
+    sp = np.clip(-R[..., 2, 0], -1.0, 1.0)
+    pitch = np.arcsin(sp)
+    cp = np.hypot(R[..., 0, 0], R[..., 1, 0])
+    lock = cp < 1e-12
+    roll = np.where(lock, 0.0, np.arctan2(R[..., 2, 1], R[..., 2, 2]))
+    yaw = np.where(
+        lock,
+        np.arctan2(-R[..., 0, 1], R[..., 1, 1]),
+        np.arctan2(R[..., 1, 0], R[..., 0, 0]),
+    )
+    pitch = np.where(lock, np.copysign(np.pi / 2, sp), np.arctan2(sp, cp))
+    return np.stack([m[..., 0, 3], m[..., 1, 3], m[..., 2, 3], roll, pitch, yaw], axis=-1)
 
 
 def from_rp(rotation: ArrayLike, position: ArrayLike) -> Array:
