@@ -10,7 +10,7 @@ from numba import njit
 from .common import TWO_PI
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def goal_twists(tw, gx, gy, gth, out):  # pragma: no cover - compiled
     """Spatial twists of every control at the goal pose, ``(m, 3)`` (references §2.2)."""
     c = math.cos(gth)
@@ -22,7 +22,7 @@ def goal_twists(tw, gx, gy, gth, out):  # pragma: no cover - compiled
         out[j, 2] = w
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
     """The arc of unit multipliers with ``i`` maximal at the start, ``j`` maximal at the
     goal, both with the same ``H >= 0``.

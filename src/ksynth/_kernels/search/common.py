@@ -47,7 +47,7 @@ Store = namedtuple("Store", ["cw", "cd", "cn", "cmu", "cT", "cfam", "counters"])
 Arcs = namedtuple("Arcs", ["basis", "lo", "hi", "i", "j", "sp", "nsp", "rg", "xg"])
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def mod2pi(a):  # pragma: no cover - compiled
     r = a - TWO_PI * math.floor(a / TWO_PI)
     if r >= TWO_PI:

@@ -183,7 +183,7 @@ def arcs_of(body, gx, gy, gth):  # pragma: no cover - compiled
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def singular_stage(body, arcs, gx, gy, gth, Tub, maxev, nseg_max, store, ncand):  # pragma: no cover
     """Singular multipliers on every arc: a first pass with the free arc at the first
     encounter only (cheap; usually finds the optimum and lowers the bound), then the full

@@ -13,7 +13,7 @@ from .integrate import endpoint_ok, forward
 from .polish import polish
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def add_candidate(
     tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, dur, n, k1, k2, c, H, fam,
 ):  # pragma: no cover - compiled  # fmt: skip

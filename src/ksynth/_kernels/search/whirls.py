@@ -12,7 +12,7 @@ from .common import TWO_PI, mod2pi
 from .store import add_candidate
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def whirls(
     tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand
 ):  # pragma: no cover
