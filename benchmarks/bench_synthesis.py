@@ -2,7 +2,7 @@
 
 The peer, agd/HamiltonFastMarching's ``Dubins2`` model, could not be run in this
 environment (its binary is not on PyPI); the figure quoted is the one measured earlier on
-this machine (../shared/NOTES.md): 101×101×64 in 1.6–1.9 s at 3.3 % median error
+this machine: 101×101×64 in 1.6–1.9 s at 3.3 % median error
 (80 % max). ksynth's answers are exact (closed forms), so only time is compared.
 
 Run: ``python benchmarks/bench_synthesis.py``. Prints; asserts nothing.
