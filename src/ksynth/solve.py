@@ -753,6 +753,15 @@ def _pmp(
     return path
 
 
+def _compile_rest(K: Any, body: Any, child: Any) -> None:
+    """While the child compiles the regular stage: compile what comes after it here (the
+    final polish and the certificate's kernels, on empty inputs), then wait for the child."""
+    e = np.zeros(0)
+    K.finish(body, 0.0, 0.0, 0.0, K.new_store(), 0, 1e-6, np.zeros(0, np.bool_), e, e.copy())
+    load("pmp").warm()
+    child.wait()
+
+
 def _search(
     system: System, st: Array, g: Array, bound: float | None, opts: dict[str, Any]
 ) -> tuple[float, Path] | None:
@@ -772,7 +781,7 @@ def _search(
     tol = float(opts["certify_tol"])
     body = K.Body(nm.tw, nm.cb, nm.rot, nm.speed, nm.classes)
     child = K.start_parallel_compile()  # a cold cache: compile on both cores
-    wait = None if child is None else child.wait
+    wait = None if child is None else (lambda: _compile_rest(K, body, child))
     for _attempt in range(tries):
         store = K.new_store()
         counters = store.counters

@@ -5,12 +5,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
-from .common import TWO_PI
+from .common import TWO_PI, internal
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def goal_twists(tw, gx, gy, gth, out):  # pragma: no cover - compiled
     """Spatial twists of every control at the goal pose, ``(m, 3)`` (references §2.2)."""
     c = math.cos(gth)
@@ -22,7 +20,7 @@ def goal_twists(tw, gx, gy, gth, out):  # pragma: no cover - compiled
         out[j, 2] = w
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def arc(tw, xg, i, j, basis):  # pragma: no cover - compiled
     """The arc of unit multipliers with ``i`` maximal at the start, ``j`` maximal at the
     goal, both with the same ``H >= 0``.

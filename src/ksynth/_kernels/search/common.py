@@ -4,12 +4,19 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
+from typing import Any
 
 from numba import njit
 
 from ..._compile_notice import install as _notice
 
 _notice()  # say once on stderr when the search kernels compile (first use after install)
+
+#: The decorator of the kernels that only other kernels call: cached, without the CPython
+#: and cfunc entry points numba would otherwise build for each (about 13 % of the compile
+#: work of a cold cache); the stages, ``finish`` and ``shortcut`` keep plain ``njit``.
+_INTERNAL: dict[str, Any] = {"cache": True, "no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+internal = njit(**_INTERNAL)
 
 
 TWO_PI = 2.0 * math.pi
@@ -47,7 +54,7 @@ Store = namedtuple("Store", ["cw", "cd", "cn", "cmu", "cT", "cfam", "counters"])
 Arcs = namedtuple("Arcs", ["basis", "lo", "hi", "i", "j", "sp", "nsp", "rg", "xg"])
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def mod2pi(a):  # pragma: no cover - compiled
     r = a - TWO_PI * math.floor(a / TWO_PI)
     if r >= TWO_PI:

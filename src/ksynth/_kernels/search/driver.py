@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from .arcs import arc, goal_twists
-from .common import INF, MAXC, MAXN, MAXSEG, NJ, Arcs, Body, Store
+from .common import INF, MAXC, MAXN, MAXSEG, NJ, Arcs, Body, Store, internal
 from .integrate import endpoint_ok
 from .polish import margin, polish
 from .regular import scan_arc
@@ -183,7 +183,7 @@ def arcs_of(body, gx, gy, gth):  # pragma: no cover - compiled
     )  # fmt: skip
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def singular_stage(body, arcs, gx, gy, gth, Tub, maxev, nseg_max, store, ncand):  # pragma: no cover
     """Singular multipliers on every arc: a first pass with the free arc at the first
     encounter only (cheap; usually finds the optimum and lowers the bound), then the full

@@ -7,13 +7,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..geometry import flow_step, wrap
-from .common import EPS_D, INF, TIE_H, TWO_PI, mod2pi
+from .common import EPS_D, INF, TIE_H, TWO_PI, internal, mod2pi
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def hval(k1, k2, c, tw, j, x, y, cth, sth):  # pragma: no cover - compiled
     """``H_j`` at pose ``(x, y, θ)`` (``cth, sth = cos θ, sin θ``)."""
     vx = cth * tw[j, 0] - sth * tw[j, 1]
@@ -21,7 +20,7 @@ def hval(k1, k2, c, tw, j, x, y, cth, sth):  # pragma: no cover - compiled
     return k1 * vx + k2 * vy + tw[j, 2] * (k1 * y - k2 * x + c)
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth):  # pragma: no cover - compiled
     """Switching-function coefficients of ``H_j`` along control ``u`` from a pose.
 
@@ -58,7 +57,7 @@ def coef(k1, k2, c, tw, cb, rot, u, j, x, y, cth, sth):  # pragma: no cover - co
     return 0.0, 0.0, k1 * vx + k2 * vy
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def rises(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth):  # pragma: no cover - compiled
     """First and second derivatives at τ = 0 of ``H_b`` along control ``a``."""
     A, B, _C = coef(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth)
@@ -68,7 +67,7 @@ def rises(k1, k2, c, tw, cb, rot, a, b, x, y, cth, sth):  # pragma: no cover - c
     return B, 0.0
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def valid_among(k1, k2, c, tw, cb, rot, a, cand, nc, x, y, cth, sth):  # pragma: no cover
     """Whether following ``a`` keeps every tied control ``cand[:nc]`` from rising, and the
     largest first derivative among them (a score: lower is safer)."""
@@ -88,7 +87,7 @@ def valid_among(k1, k2, c, tw, cb, rot, a, cand, nc, x, y, cth, sth):  # pragma:
     return ok, worst
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: no cover
     """The control to follow from a pose where several controls may tie (references §2.4).
 
@@ -140,7 +139,7 @@ def select(k1, k2, c, H, tw, cb, rot, skip, x, y, th, pref, cand):  # pragma: no
     return bad
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma: no cover
     """Time to the next upward crossing of ``H`` by another control along ``u``, and
     which control crosses (references §2.5). ``(inf, -1)`` when none ever does.
@@ -208,7 +207,7 @@ def next_switch(k1, k2, c, H, tw, cb, rot, skip, x, y, th, u, ztol):  # pragma: 
     return best, jev
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def integrate(
     k1, k2, c, H, tw, cb, rot, skip, x, y, th, t, u, Tmax, nmax,
     nsing, sing_th, seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, n0, cand,
@@ -276,7 +275,7 @@ def integrate(
     return n, 0, x, y, th, t, u
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def visit(k1, k2, tw, cb, rot, j, sx, sy, sth, sdur, gx, gy, gth, rgx, rgy):  # pragma: no cover
     """Residual of a segment of the goal's control ``j`` (references §2.2 control line).
 
@@ -318,7 +317,7 @@ def visit(k1, k2, tw, cb, rot, j, sx, sy, sth, sdur, gx, gy, gth, rgx, rgy):  # 
     return True, e, along / sp
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def forward(tw, word, dur, n, X, Y, TH):  # pragma: no cover - compiled
     x = 0.0
     y = 0.0
@@ -334,7 +333,7 @@ def forward(tw, word, dur, n, X, Y, TH):  # pragma: no cover - compiled
     TH[n] = th
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
     """Whether a word with durations reaches the goal: position to ``1e-11`` of the size of
     the query (goal distance plus path length, so tiny queries are judged relatively) and

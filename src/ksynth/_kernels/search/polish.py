@@ -6,14 +6,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..geometry import flow_step, wrap
-from .common import INF, TWO_PI, mod2pi
+from .common import INF, TWO_PI, internal, mod2pi
 from .integrate import coef, forward, hval
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def lstsq(A, b, x):  # pragma: no cover - compiled
     """Minimum-norm least-squares solution of ``A x = b`` (``A`` of shape (m, n), m >= n).
 
@@ -83,7 +82,7 @@ def lstsq(A, b, x):  # pragma: no cover - compiled
             x[r] += cf * V[r, q]
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - compiled
     """Newton on the square system ``end(t) = g`` (3) and ``A(t) μ = 1`` (n) in ``(t, μ)``.
 
@@ -203,7 +202,7 @@ def polish(tw, word, dur, n, mu, gx, gy, gth, maxit):  # pragma: no cover - comp
     return nrm
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def margin(tw, cb, rot, word, dur, n, mu):  # pragma: no cover - compiled
     """``max over controls and instants of H_u - 1`` along a path and the largest Lagrange
     residual ``|H_{u_i} - 1|`` (references §2.3, closed form of §2.5)."""

@@ -7,15 +7,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .common import INF, MAXSEG, mod2pi
+from .common import INF, MAXSEG, internal, mod2pi
 from .integrate import coef, endpoint_ok, integrate, select, visit
 from .polish import margin, polish
 from .store import add_candidate
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def argsort(a, n, out):  # pragma: no cover - compiled
     """Indices sorting ``a[:n]`` ascending into ``out[:n]`` (Shell's sort with Ciura's gaps;
     a few lines that compile in milliseconds, where ``np.argsort`` costs seconds)."""
@@ -31,7 +30,7 @@ def argsort(a, n, out):  # pragma: no cover - compiled
             out[r] = v
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def near_miss(k1, k2, c, H, tw, cb, rot, u, x, y, th, dur, nxt):  # pragma: no cover
     """How close another control comes to overtaking inside a rotation segment.
 
@@ -63,7 +62,7 @@ def near_miss(k1, k2, c, H, tw, cb, rot, u, x, y, th, dur, nxt):  # pragma: no c
     return g
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def sample(
     psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tmax, nmax, force, near,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, out_e, out_t0, out_def, out_h, out_k,
@@ -117,7 +116,7 @@ def sample(
     return nv, G, h
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def visit_at(
     psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
@@ -153,7 +152,7 @@ def visit_at(
     return ok, e, tg, h, k1, k2, c, H
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def seed(
     psi, nseg, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
@@ -219,7 +218,7 @@ def seed(
     return ncand, Tub
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def e_at(
     psi, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tbig, force,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
@@ -232,7 +231,7 @@ def e_at(
     return ok, e, h
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def fold(
     pl, pm, pr, em, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,
@@ -314,7 +313,7 @@ def fold(
     return ncand, Tub
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def scan_arc(
     basis, lo, hi, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub, dpsi, maxdepth, nmax,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, P_psi, P_nv, P_e, P_t0, P_def, P_h, P_k,
@@ -693,7 +692,7 @@ def scan_arc(
     return ncand, Tub
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def refine(
     pa, pb, ea, eb, nseg, hsh, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tub,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand, word, durs, cw, cd, cn, cmu, cT, cfam,

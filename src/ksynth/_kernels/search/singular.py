@@ -7,15 +7,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..geometry import wrap
-from .common import TIE_SING, TWO_PI
+from .common import TIE_SING, TWO_PI, internal
 from .integrate import hval, integrate, select, valid_among, visit
 from .store import add_candidate
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def push_angle(psi, lo, hi, h1, h2, out, n):  # pragma: no cover - compiled
     """Append ``psi`` (any branch) to ``out`` if it lies in ``[lo, hi]`` with ``H > 0``."""
     for kk in range(-3, 4):
@@ -33,7 +32,7 @@ def push_angle(psi, lo, hi, h1, h2, out, n):  # pragma: no cover - compiled
     return n
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def parallel_points(basis, lo, hi, vx, vy, h1, h2, out, n):  # pragma: no cover - compiled
     """Angles where ``k(ψ)`` points along the world velocity ``(vx, vy)``."""
     nx = -vy
@@ -52,7 +51,7 @@ def parallel_points(basis, lo, hi, vx, vy, h1, h2, out, n):  # pragma: no cover 
     return n
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def singular_points(basis, lo, hi, i, j, tw, xg, gth, sigma, out):  # pragma: no cover
     """Angles ψ in ``[lo, hi]`` with ``σ |k(ψ)| = H(ψ) > 0`` (a singular translation of
     speed σ along the control line, references §2.6). Returns their number.
@@ -113,7 +112,7 @@ def singular_points(basis, lo, hi, i, j, tw, xg, gth, sigma, out):  # pragma: no
     return n
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def free_visits(
     k1, k2, kx, ky, tw, cb, rot, j, gx, gy, gth, rgx, rgy, Tub, free, fvx, fvy, q0, n,
     seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, word, durs, c, H,
@@ -194,7 +193,7 @@ def free_visits(
     return ncand, Tub
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def singular_family(
     k1, k2, c, H, i, j, sigma, tw, cb, rot, speed, gx, gy, gth, rgx, rgy, Tub, maxev, nseg_max,
     cw, cd, cn, cmu, cT, cfam, ncand, counters, S_f, S_i, S_su, S_sf,

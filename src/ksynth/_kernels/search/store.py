@@ -8,12 +8,12 @@ import numpy as np
 from numba import njit
 
 from ..geometry import wrap
-from .common import INF
+from .common import INF, internal
 from .integrate import endpoint_ok, forward
 from .polish import polish
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def add_candidate(
     tw, gx, gy, gth, cw, cd, cn, cmu, cT, cfam, ncand, word, dur, n, k1, k2, c, H, fam,
 ):  # pragma: no cover - compiled  # fmt: skip

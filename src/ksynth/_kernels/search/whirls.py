@@ -6,13 +6,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-from .common import TWO_PI, mod2pi
+from .common import TWO_PI, internal, mod2pi
 from .store import add_candidate
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@internal
 def whirls(
     tw, cb, rot, gx, gy, gth, Tub, maxrev, cw, cd, cn, cmu, cT, cfam, ncand
 ):  # pragma: no cover
