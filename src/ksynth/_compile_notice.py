@@ -1,8 +1,8 @@
 """A note on stderr when numba compiles ksynth's kernels (the first use after an install).
 
 numba compiles a kernel on its first call and caches the machine code on disk; later runs
-load it in well under a second. The first run after an install compiles for a minute or
-more on a small machine, silently unless told: the first compile of a ksynth kernel says
+load it in well under a second. The first run after an install compiles for 20 s to a minute
+on a small machine, silently unless told: the first compile of a ksynth kernel says
 so once per process, and the end of a compile that took longer than 2 s says how long.
 ``ksynth warmup`` compiles every kernel ahead of use. Loads from the cache fire no compile
 event, so a warm install prints nothing.
@@ -41,8 +41,9 @@ class _Notice(_ev.Listener):
             if not self.announced:
                 self.announced = True
                 print(
-                    "ksynth: compiling numba kernels (first use after install; about a minute"
-                    " in all, cached on disk afterwards; `ksynth warmup` compiles them all)",
+                    "ksynth: compiling numba kernels (first use after install: 20 s to a minute"
+                    " on a small machine, cached on disk afterwards; `ksynth warmup` compiles"
+                    " them all)",
                     file=sys.stderr,
                     flush=True,
                 )
