@@ -21,8 +21,12 @@ repository's ``src`` (without its tests and its truncated ``ui/Viewer.java``). W
 ``--peer`` only ksynth is timed. Run nothing else beside it: the JVM uses both cores.
 Never asserts.
 
+``--box B`` draws the queries as the issue's side-by-side measurement does: start uniform in
+``[-B, B]²`` with any heading, goal at the origin (the peer's warm-up poses come from the
+same box; its Reeds–Shepp solver throws "Singular Error" on warm-up poses within 10 radii).
+
 Run: ``.venv/bin/python benchmarks/bench_solve.py [--n 1000] [--systems dubins rs dd omni]
-[--peer DIR]``
+[--peer DIR] [--box 2]``
 """
 
 from __future__ import annotations
@@ -39,12 +43,23 @@ import numpy as np
 
 sys.path.insert(0, str(FsPath(__file__).resolve().parents[1] / "tests"))
 
-from ksynth import dubins, reeds_shepp, shortest_path, shortest_paths, systems
+from ksynth import dubins, reeds_shepp, se2, shortest_path, shortest_paths, systems
 from oracles import diff_drive as dd_oracle
 
 #: The peer's names of the systems (its ``DiffDrive`` spins at rate 1, as ours by default;
 #: its ``OmniDrive`` has the 14 controls of ``systems.omnidirectional()``).
 PEER_ROBOT = {"dubins": "dubins", "rs": "rs", "dd": "diffdrive", "omni": "omni"}
+
+
+def _queries(n: int, seed: int, box: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(starts, goals)``: start at the origin and goal in the disc of radius 10 (default),
+    or with ``box``, start uniform in ``[-box, box]²`` (any heading) and goal at the origin."""
+    if box is None:
+        return np.zeros((n, 3)), _goals(n, seed)
+    rng = np.random.default_rng(seed)
+    st = np.stack([rng.uniform(-box, box, n), rng.uniform(-box, box, n),
+                   rng.uniform(-np.pi, np.pi, n)], -1)  # fmt: skip
+    return st, np.zeros((n, 3))
 
 
 def _goals(n: int, seed: int) -> np.ndarray:
@@ -54,40 +69,40 @@ def _goals(n: int, seed: int) -> np.ndarray:
     return np.stack([r * np.cos(a), r * np.sin(a), rng.uniform(-np.pi, np.pi, n)], axis=-1)
 
 
-def _reference(name: str, goals: np.ndarray) -> np.ndarray | None:
-    z = np.zeros(3)
+def _reference(name: str, starts: np.ndarray, goals: np.ndarray) -> np.ndarray | None:
     if name == "dubins":
-        return np.asarray(dubins.distance(z, goals, 1.0))
+        return np.asarray(dubins.distance(starts, goals, 1.0))
     if name == "rs":
-        return np.asarray(reeds_shepp.distance(z, goals, 1.0))
+        return np.asarray(reeds_shepp.distance(starts, goals, 1.0))
     if name == "dd":
-        return np.array([dd_oracle.time(z, g, 1.0) for g in goals])
+        return np.array([dd_oracle.time(a, g, 1.0) for a, g in zip(starts, goals, strict=True)])
     return None
 
 
-def run(name: str, n: int, seed: int) -> dict[str, float]:
+def run(name: str, n: int, seed: int, box: float | None = None) -> dict[str, float]:
     system = {
         "dubins": systems.dubins(1.0),
         "rs": systems.reeds_shepp(1.0),
         "dd": systems.differential_drive(1.0),
         "omni": systems.omnidirectional(),
     }[name]
-    goals = _goals(n, seed)
+    starts, goals = _queries(n, seed, box)
     shortest_path(system, (0, 0, 0), (1.0, 2.0, 0.5), method="pmp")  # load the kernels
     wall = np.empty(n)
     cpu = np.empty(n)
     T = np.empty(n)
-    for i, g in enumerate(goals):
+    for i, (a, g) in enumerate(zip(starts, goals, strict=True)):
         t0, c0 = time.perf_counter(), time.process_time()
-        T[i] = shortest_path(system, (0, 0, 0), g, method="pmp").length
+        T[i] = shortest_path(system, a, g, method="pmp").length
         wall[i] = time.perf_counter() - t0
         cpu[i] = time.process_time() - c0
-    ref = _reference(name, goals)
+    ref = _reference(name, starts, goals)
     if ref is not None:
         good = np.abs(T - ref) <= 1e-8 * np.maximum(ref, 1e-300)
         what = "optimal"
     else:
-        back = np.array([shortest_path(system, g, (0, 0, 0), method="pmp").length for g in goals])
+        back = np.array([shortest_path(system, g, a, method="pmp").length
+                         for a, g in zip(starts, goals, strict=True)])  # fmt: skip
         good = np.abs(T - back) <= 1e-8 * T
         what = "reversal-consistent"
     w, c = wall * 1e3, cpu * 1e3
@@ -102,19 +117,17 @@ def run(name: str, n: int, seed: int) -> dict[str, float]:
     }
 
 
-def peer(name: str, n: int, seed: int, peer_dir: str, timeout: float = 20.0) -> dict[str, float]:
+def peer(
+    name: str, n: int, seed: int, peer_dir: str, box: float | None = None, timeout: float = 20.0
+) -> dict[str, float]:
     """The Java solver on the queries of :func:`run` (same seed), as shipped.
 
     The peer takes the start in the goal's frame with the goal at the origin: the query
     ``0 → g`` becomes ``g⁻¹ → 0`` (left-invariance). A query past ``timeout`` seconds ends
     the JVM; the rest resume in a new one (the timed-out query counts as not optimal).
     """
-    goals = _goals(n, seed)
-    c, s_ = np.cos(goals[:, 2]), np.sin(goals[:, 2])
-    inv = np.stack(
-        [-(c * goals[:, 0] + s_ * goals[:, 1]), s_ * goals[:, 0] - c * goals[:, 1], -goals[:, 2]],
-        -1,
-    )
+    starts, goals = _queries(n, seed, box)
+    inv = se2.relative(goals, starts)  # the start in the goal's frame (left-invariance)
     cp = os.pathsep.join(os.path.join(peer_dir, d) for d in ("build", "bin", "driver"))
     props = os.path.join(peer_dir, "nolog.properties")
     flags = [f"-Djava.util.logging.config.file={props}"] if os.path.exists(props) else []
@@ -148,10 +161,11 @@ def peer(name: str, n: int, seed: int, peer_dir: str, timeout: float = 20.0) -> 
                 raise RuntimeError(
                     f"the Java peer failed (exit {out.returncode}): {out.stderr[-300:]}"
                 )
-    ref = _reference(name, goals)
+    ref = _reference(name, starts, goals)
     if ref is None:  # omni: our own answers are the (reversal-checked) reference
         sys_ = systems.omnidirectional()
-        ref = np.array([shortest_path(sys_, (0, 0, 0), g, method="pmp").length for g in goals])
+        ref = np.array([shortest_path(sys_, a, g, method="pmp").length
+                        for a, g in zip(starts, goals, strict=True)])  # fmt: skip
     longer = ~(T <= ref * (1 + 1e-8) + 1e-12)
     return {
         "median": float(np.nanmedian(times)),
@@ -167,8 +181,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--systems", nargs="+", default=["dubins", "rs", "dd", "omni"])
     ap.add_argument("--cores", action="store_true", help="also time shortest_paths on all cores")
     ap.add_argument("--peer", metavar="DIR", help="the built Java solver of Lyu & Balkcom")
+    ap.add_argument("--box", type=float, help="starts in [-BOX, BOX]^2, goal at the origin")
     args = ap.parse_args(argv)
-    print(f"ksynth generic PMP search, {args.n} queries per system, goals within 10 radii")
+    where = (f"starts in [-{args.box:g}, {args.box:g}]^2, goal at the origin" if args.box
+             else "start at the origin, goals within 10 radii")  # fmt: skip
+    print(f"ksynth generic PMP search, {args.n} queries per system, {where}")
     head = (
         f"{'system':<7} {'median ms':>9} {'p99 ms':>8} {'max ms':>8} {'cpu med':>8} "
         f"{'cpu p99':>8} {'correct':>8}"
@@ -178,13 +195,13 @@ def main(argv: list[str] | None = None) -> int:
     print(head)
     print("-" * len(head))
     for name in args.systems:
-        r = run(name, args.n, args.seed)
+        r = run(name, args.n, args.seed, args.box)
         line = (
             f"{name:<7} {r['median']:9.2f} {r['p99']:8.2f} {r['max']:8.2f} "
             f"{r['cpu_median']:8.2f} {r['cpu_p99']:8.2f} {100 * r['good']:7.2f}%"
         )
         if args.peer:
-            q = peer(name, args.n, args.seed, args.peer)
+            q = peer(name, args.n, args.seed, args.peer, args.box)
             line += (
                 f"  {q['median']:8.2f} {q['p99']:8.2f} {100 * q['longer']:10.1f}%"
                 f" {q['median'] / r['median']:9.2f}"
