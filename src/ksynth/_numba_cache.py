@@ -23,7 +23,8 @@ _ROOT = Path(__file__).resolve().parent
 
 
 def _kernel_files() -> list[Path]:
-    return sorted((_ROOT / "_kernels").rglob("*.py"))
+    # the kernels read their tolerances from ``tolerances.py`` at compile time
+    return sorted([*(_ROOT / "_kernels").rglob("*.py"), _ROOT / "tolerances.py"])
 
 
 @functools.lru_cache(maxsize=8)

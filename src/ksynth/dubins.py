@@ -84,6 +84,7 @@ from ._kernels import load
 from .controls import Control, System
 from .errors import ShapeError
 from .path import Path
+from .tolerances import WORD_TIE_RTOL
 
 __all__ = [
     "ANG_TOL",
@@ -99,8 +100,9 @@ __all__ = [
 
 #: The six Dubins words, in the order of the word codes and of :func:`all_words`.
 WORDS: tuple[str, ...] = ("LSL", "RSR", "LSR", "RSL", "RLR", "LRL")
-#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied.
-TIE_RTOL = 1e-10
+#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied
+#: (:data:`ksynth.tolerances.WORD_TIE_RTOL`, under the name the closed forms use).
+TIE_RTOL = WORD_TIE_RTOL
 #: Reduced angles (radians) within this of 0 or 2π are taken as 0.
 ANG_TOL = 1e-12
 

@@ -121,6 +121,7 @@ from ._kernels import load
 from .controls import Control, System
 from .errors import ShapeError
 from .path import Path, format_word
+from .tolerances import WORD_TIE_RTOL
 
 __all__ = [
     "ANG_TOL",
@@ -142,8 +143,9 @@ Array = NDArray[np.float64]
 #: Angular margin (radians) of the feasibility tests; a candidate it clamps is checked
 #: against the goal (module docstring, Exactness).
 ANG_TOL = 1e-12
-#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied.
-TIE_RTOL = 1e-10
+#: Relative tie tolerance: ``L_w <= L* * (1 + TIE_RTOL)`` counts as tied
+#: (:data:`ksynth.tolerances.WORD_TIE_RTOL`, under the name the closed forms use).
+TIE_RTOL = WORD_TIE_RTOL
 
 # (family, base letters, base gears, Reeds–Shepp equation), one row per block of 4 codes.
 _BASE: tuple[tuple[str, str, str, str], ...] = (

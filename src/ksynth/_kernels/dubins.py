@@ -48,6 +48,7 @@ import numpy as np
 from numba import njit
 
 from .._compile_notice import install as _notice
+from ..tolerances import WORD_TIE_RTOL
 
 _notice()  # say once on stderr when these kernels compile (first use after install)
 
@@ -68,7 +69,7 @@ END_ATOL = 8e-16
 #: closer than their rounding error coincide.
 LEN_ATOL = 5e-16
 #: Relative tie tolerance on lengths: ``L_w <= L* (1 + TIE_RTOL)``.
-TIE_RTOL = 1e-10
+TIE_RTOL = WORD_TIE_RTOL
 #: The representative word is the first one within ``REP_RTOL`` (relative) of the
 #: shortest: a word tied only to the tie tolerance is not returned as the path.
 REP_RTOL = 1e-13

@@ -41,6 +41,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._compile_notice import install as _notice
+from ..tolerances import WORD_TIE_RTOL
 
 _notice()  # say once on stderr when these kernels compile (first use after install)
 
@@ -64,7 +65,7 @@ END_ATOL = 8e-16
 #: the argument of a product of vectors (accurate relative to a small arc) below this.
 SMALL_ARC = 0.05
 #: Two words tie when their lengths differ by at most ``TIE_RTOL * L*``.
-TIE_RTOL = 1e-10
+TIE_RTOL = WORD_TIE_RTOL
 #: The representative is the first word within ``REP_RTOL * L*`` of the shortest (the
 #: shortest up to a few ulps): a word tied only to ``TIE_RTOL`` is not the returned path
 #: (far sideways goals tie non-extremal words to 1e-13).

@@ -47,19 +47,12 @@ from .._kernels import load
 from ..controls import System
 from ..errors import KsynthError, NoMinimizerError, UnreachableGoalError
 from ..path import Path
+from ..tolerances import LAGRANGE_TOL, MAP_TIE_TOL, MARGIN_TOL, RESIDUAL_TOL, VANISHED
 
 Array = NDArray[np.float64]
 
 __all__ = ["ContinuationStats", "Solved", "continuation_labels"]
 
-#: Endpoint and Lagrange residual accepted from Newton's method.
-RESIDUAL_TOL = 1e-9
-#: Maximum condition: ``max_u H_u - H <= MARGIN_TOL``.
-MARGIN_TOL = 1e-8
-#: Relative tolerance of a tie between two candidates' lengths.
-TIE_RTOL = 1e-9
-#: Segments shorter than this are dropped from a node's word (length units of the system).
-DROP = 1e-9
 
 #: Node status codes (the order of :data:`ksynth.synthesis.map.STATUS`).
 OK, UNREACHABLE, NO_MINIMIZER, NOT_FOUND = 0, 1, 2, 3
@@ -114,11 +107,11 @@ def _inverse_goals(x: Array, y: Array, theta: float) -> Array:
 
 
 def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
-    """Drop segments shorter than :data:`DROP` and merge equal neighbours."""
+    """Drop segments shorter than :data:`VANISHED` and merge equal neighbours."""
     ws: list[int] = []
     ds: list[float] = []
     for u, t in zip(word, dur.tolist(), strict=False):
-        if t <= DROP:
+        if t <= VANISHED:
             continue
         if ws and ws[-1] == u:
             ds[-1] += t
@@ -164,7 +157,7 @@ class _Polisher:
         scale = 1.0 + np.abs(goals[:, :2]).max(axis=1)
         ok = (res <= RESIDUAL_TOL * scale) & np.all(d >= 0, axis=1)
         full = nseg >= 3
-        ok &= ~full | ((margin <= MARGIN_TOL) & (lag <= 1e-7))
+        ok &= ~full | ((margin <= MARGIN_TOL) & (lag <= LAGRANGE_TOL))
         # one or two segments: the multiplier is a family; certify exactly
         for q in np.flatnonzero(ok & ~full & (nseg > 0)).tolist():
             ok[q] = self._certify_short(words[q], d[q, : nseg[q]], goals[q])
@@ -355,9 +348,9 @@ def continuation_labels(
                 continue
             cands.sort(key=lambda c: c[0])
             top = cands[0][0]
-            tie = {word_id(c[1]) for c in cands if c[0] <= top + TIE_RTOL * (1 + top)}
-            if improve_only and not top < length[j, i] - TIE_RTOL * (1 + top):
-                if word[j, i] >= 0 and abs(top - length[j, i]) <= TIE_RTOL * (1 + top):
+            tie = {word_id(c[1]) for c in cands if c[0] <= top + MAP_TIE_TOL * (1 + top)}
+            if improve_only and not top < length[j, i] - MAP_TIE_TOL * (1 + top):
+                if word[j, i] >= 0 and abs(top - length[j, i]) <= MAP_TIE_TOL * (1 + top):
                     ties[j][i] |= tie
                 continue
             set_node(j, i, cands[0][1], cands[0][2], cands[0][3], tie)

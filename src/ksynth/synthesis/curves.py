@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .oracle import TIE_RTOL
+from ..tolerances import MAP_TIE_TOL
 
 Array = NDArray[np.float64]
 
@@ -129,7 +129,7 @@ def _bits(mask: NDArray[np.bool_]) -> NDArray[np.uint64]:
 def tied(lens: Array) -> NDArray[np.bool_]:
     """Words within the tie tolerance of the optimum, ``(..., W)``."""
     best = lens.min(axis=-1, keepdims=True)
-    return lens <= best + TIE_RTOL * (1.0 + best)
+    return lens <= best + MAP_TIE_TOL * (1.0 + best)
 
 
 def boundary_labels(tie: NDArray[np.intp], codes: NDArray[np.uint64]) -> NDArray[np.intp]:
@@ -715,7 +715,7 @@ def densify_cut(
     rows = np.arange(n - 1)
     pair = np.minimum(lens[rows, wa], lens[rows, wb])
     with np.errstate(invalid="ignore"):
-        ok &= np.isfinite(pair) & (lens.min(axis=1) >= pair - 10 * TIE_RTOL * (1 + pair))
+        ok &= np.isfinite(pair) & (lens.min(axis=1) >= pair - 10 * MAP_TIE_TOL * (1 + pair))
     # keep a traced point only if it lies between its neighbours
     ok &= np.linalg.norm(q - p, axis=1) < np.linalg.norm(gap, axis=1)
     out = [points[:1]]
@@ -774,7 +774,7 @@ def trace_cut(
         if not ok[0] or not (xmin <= q[0, 0] <= xmax and ymin <= q[0, 1] <= ymax):
             break
         lens = lengths(q)[0]
-        if lens.min() < min(lens[wa], lens[wb]) - 10 * TIE_RTOL * (1 + lens[wa]):
+        if lens.min() < min(lens[wa], lens[wb]) - 10 * MAP_TIE_TOL * (1 + lens[wa]):
             break
         d_prev = q[0] - p[0]
         p = q

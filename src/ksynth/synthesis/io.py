@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..controls import System
+from ..tolerances import MAP_TIE_TOL, MARGIN_TOL, RESIDUAL_TOL, VANISHED
 from .curves import KINDS, SwitchingCurve
 from .map import CONVENTION, STATUS
 from .regions import Region, mask_polygons
@@ -123,7 +124,6 @@ def variable_attrs(words: Sequence[str]) -> dict[str, dict[str, Any]]:
 def global_attrs(system: System, *, closed_form: bool) -> dict[str, Any]:
     """Provenance: format, convention, system, ksynth version, method and tolerances."""
     from .. import __version__
-    from . import oracle
 
     attrs: dict[str, Any] = {
         "Conventions": "CF-1.10",
@@ -136,16 +136,14 @@ def global_attrs(system: System, *, closed_form: bool) -> dict[str, Any]:
         "system_name": system.name,
     }
     if closed_form:
-        attrs |= {"method": "closed form", "tie_rtol": oracle.TIE_RTOL}
+        attrs |= {"method": "closed form", "tie_rtol": MAP_TIE_TOL}
     else:
-        from . import continuation as cont
-
         attrs |= {
             "method": "continuation",
-            "tie_rtol": cont.TIE_RTOL,
-            "residual_tol": cont.RESIDUAL_TOL,
-            "margin_tol": cont.MARGIN_TOL,
-            "segment_drop": cont.DROP,
+            "tie_rtol": MAP_TIE_TOL,
+            "residual_tol": RESIDUAL_TOL,
+            "margin_tol": MARGIN_TOL,
+            "segment_drop": VANISHED,
         }
     return attrs
 

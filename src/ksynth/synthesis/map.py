@@ -4,7 +4,7 @@ Convention (references §0.1, §5.1; the seed paper; Bui et al. 1994; Souères &
 1996): the **goal is the origin with heading 0**, the start heading θ is fixed, and the
 start position ``(x, y)`` varies over a grid. A cell's label is the optimal word from that
 start, or the *tie class* (set of words) reaching the optimum within
-:data:`~ksynth.synthesis.oracle.TIE_RTOL`.
+:data:`~ksynth.tolerances.MAP_TIE_TOL`.
 
 Cells without a shortest path. For a system that is not controllable (rotations about a
 single centre) some starts cannot reach the goal; for a chattering system (the Dubins car

@@ -41,20 +41,13 @@ from ..errors import (
     UnknownControlError,
 )
 from ..path import Path, format_word
+from ..tolerances import LAGRANGE_TOL, MAP_TIE_TOL, MARGIN_TOL, RESIDUAL_TOL, VANISHED
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 __all__ = ["Boundary", "boundary_along", "nearby"]
 
-#: Endpoint residual accepted from Newton's method, relative to ``1 + |goal|``.
-RESIDUAL_TOL = 1e-9
-#: Maximum condition: ``max_u H_u - 1 <= MARGIN_TOL`` (and the Lagrange residual <= 1e-7).
-MARGIN_TOL = 1e-8
-#: A segment shorter than this (relative to ``1 + length``) has vanished.
-DROP = 1e-9
-#: Relative tolerance of a tie between two lengths.
-TIE_RTOL = 1e-9
 #: Newton iterations per continuation: a first try (from a step of 1e-3 the error is about
 #: 1e-6 after one and 1e-12 after two), then more from where it stopped while the
 #: residual exceeds ``1e-12 (1 + |goal|)``.
@@ -358,11 +351,11 @@ def _converged(out: Array, g: tuple[float, float, float]) -> bool:
 
 
 def _vanished(out: Array) -> bool:
-    return bool(out[4] <= DROP * (1.0 + out[3]))
+    return bool(out[4] <= VANISHED * (1.0 + out[3]))
 
 
 def _certified(out: Array) -> bool:
-    return bool(out[1] <= MARGIN_TOL and out[2] <= 1e-7)
+    return bool(out[1] <= MARGIN_TOL and out[2] <= LAGRANGE_TOL)
 
 
 def _word_name(s: _Sys, word: IntArray) -> str:
@@ -465,7 +458,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
     ok = _converged(out, g) and not _vanished(out)
     if s.cf is not None:
         best = _closed_form_length(s, st, gl)
-        if ok and out[3] <= best + TIE_RTOL * (1.0 + best):
+        if ok and out[3] <= best + MAP_TIE_TOL * (1.0 + best):
             meta = {"method": "nearby", "same_region": True, "crossed": None,
                     "mu": _mu_list(w), "margin": float(out[1])}  # fmt: skip
             p = _path(s, st, w, meta)
@@ -481,7 +474,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
         cw, co = _continue(s, c, g)
         if _converged(co, g) and not _vanished(co) and _certified(co):
             comps.append(cw)
-            if co[3] < best_T - TIE_RTOL * (1.0 + best_T):
+            if co[3] < best_T - MAP_TIE_TOL * (1.0 + best_T):
                 best_w, best_T = cw, float(co[3])
     # images of the word under the system's symmetries, near their fixed sets
     reach = _SYM_REACH * (s.scale + math.hypot(g[0], g[1]))
@@ -492,7 +485,7 @@ def nearby(path: Path, start: ArrayLike, *, goal: ArrayLike | None = None) -> Pa
         iw = _image(s, w, perm, rev)
         cw, co = _continue(s, iw, g)
         if _converged(co, g) and not _vanished(co) and _certified(co):
-            if co[3] < best_T - TIE_RTOL * (1.0 + best_T):
+            if co[3] < best_T - MAP_TIE_TOL * (1.0 + best_T):
                 best_w, best_T = cw, float(co[3])
     if best_w is w:
         meta = {"method": "nearby", "same_region": True, "crossed": None,
@@ -780,7 +773,7 @@ def _good(lens: Array, inside: NDArray[np.bool_]) -> NDArray[np.bool_]:
     amin, amax = a.min(axis=1), np.where(inside, lens, -np.inf).max(axis=1)
     fin = np.isfinite(amin)
     with np.errstate(invalid="ignore"):
-        tie = amax - amin <= TIE_RTOL * (1.0 + amin)
+        tie = amax - amin <= MAP_TIE_TOL * (1.0 + amin)
     return fin & (b.min(axis=1) > amin) & tie
 
 
@@ -877,7 +870,7 @@ def _along_closed_form(
     lb, sb = ray.at(np.array([hi]))
     wa = int(np.argmin(np.where(inside, la[0], np.inf)))
     wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
-    if not (lb[0, wb] <= lb[0].min() + TIE_RTOL * (1.0 + lb[0].min())):  # pragma: no cover
+    if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
         wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
     Ta, Tb = float(la[0, wa]), float(lb[0].min())
     if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
@@ -1172,7 +1165,7 @@ def _follow(
             cw, co, cok = ray.cont(rw, sv)
             if cok:
                 keep.append((sv, cw))
-                if co[3] < T - TIE_RTOL * (1.0 + T):
+                if co[3] < T - MAP_TIE_TOL * (1.0 + T):
                     return False, nw, riv
         return True, nw, keep
 

@@ -27,8 +27,6 @@ from ..path import Path
 
 Array = NDArray[np.float64]
 
-#: Relative tolerance of a tie on a synthesis map: ``L_w <= L* + TIE_RTOL (1 + L*)``.
-TIE_RTOL = 1e-9
 #: Two paths are the same path when, after dropping segments shorter than this and merging
 #: equal neighbours, their segments agree to this (length units). Loose on purpose: where a
 #: segment vanishes its length grows like the square root of the distance to the curve, so
