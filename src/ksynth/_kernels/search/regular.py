@@ -31,6 +31,37 @@ def argsort(a, n, out):  # pragma: no cover - compiled
 
 
 @internal
+def settled(P_nv, P_h, P_def, P_e, a, b, c):  # pragma: no cover - compiled
+    """Whether three consecutive geometric samples ``a, b, c`` (towards a focus) show every
+    visit converging to a value away from zero, with one word structure.
+
+    The residuals of an analytic family converge geometrically as the samples approach the
+    focus (the step shrinks by 0.3 each time): when each visit's last change is at most half
+    the one before and its value exceeds four times that change, the rest of the descent
+    moves it by less than its distance from zero, and no root lies closer to the focus. A
+    change of structure (a segment appearing or vanishing near the focus, the far and
+    near-straight goals' roots) or a residual that does not settle keeps the descent going.
+    """
+    n = P_nv[a]
+    if P_nv[b] != n or P_nv[c] != n:
+        return False
+    for q in range(n):
+        if P_h[a, q] != P_h[b, q] or P_h[b, q] != P_h[c, q]:
+            return False
+        if P_def[a, q] != P_def[b, q] or P_def[b, q] != P_def[c, q]:
+            return False
+        if not P_def[c, q]:
+            continue
+        d1 = abs(P_e[b, q] - P_e[a, q])
+        d2 = abs(P_e[c, q] - P_e[b, q])
+        if d2 > 0.5 * d1 or abs(P_e[c, q]) <= 4.0 * d2 or P_e[c, q] == 0.0:
+            return False
+        if (P_e[c, q] > 0.0) != (P_e[a, q] > 0.0):
+            return False
+    return True
+
+
+@internal
 def near_miss(k1, k2, c, H, tw, cb, rot, u, x, y, th, dur, nxt):  # pragma: no cover
     """How close another control comes to overtaking inside a rotation segment.
 
@@ -391,11 +422,15 @@ def scan_arc(
             if (fq == 0 and sgn < 0.0) or (fq == 1 and sgn > 0.0):
                 continue
             dl = 0.5 * dpsi
+            taken = 0
             while dl > 2e-15 * (1.0 + abs(f0)) and npool < POOL // 2 + 256:
+                if taken >= 4 and settled(P_nv, P_h, P_def, P_e, npool - 3, npool - 2, npool - 1):
+                    break
                 psi = f0 + sgn * dl
                 dl *= 0.3
                 if psi <= lo0 or psi >= hi0:
                     continue
+                taken += 1
                 P_psi[npool] = psi
                 P_f[npool] = False
                 P_nv[npool], P_G[npool], P_hw[npool] = sample(
