@@ -44,7 +44,9 @@ def plot_map(
 
     ``vector`` (default: when shapely is installed) fills the regions as polygons bounded
     by the switching curves (:func:`ksynth.synthesis.vector.vector_regions`), for figures
-    that scale; ``False`` draws the grid's labels as a raster.
+    that scale (the raster instead where a face failed to close, detected by
+    :func:`ksynth.synthesis.vector.agrees_with_grid`); ``False`` draws the grid's labels as
+    a raster.
     """
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
@@ -66,11 +68,16 @@ def plot_map(
         import importlib.util
 
         vector = importlib.util.find_spec("shapely") is not None
+    shapes = None
     if vector:
-        from .vector import vector_regions
+        from .vector import agrees_with_grid, vector_regions
 
+        shapes = vector_regions(m)
+        if not agrees_with_grid(m, shapes):
+            shapes = None  # a face did not close: the grid's labels are the honest picture
+    if shapes is not None:
         index = {lab: j for j, lab in enumerate(m.tie_classes)}
-        for lab, shape in vector_regions(m).items():
+        for lab, shape in shapes.items():
             _fill(ax, shape, colour[index[lab]])
     else:
         ax.imshow(m.tie, origin="lower", extent=ext, cmap=cmap, interpolation="nearest",

@@ -24,7 +24,7 @@ import numpy as np
 if TYPE_CHECKING:
     from .map import SynthesisMap
 
-__all__ = ["vector_regions"]
+__all__ = ["agrees_with_grid", "vector_regions"]
 
 
 def _pieces(points: np.ndarray, gap: float) -> list[np.ndarray]:
@@ -80,7 +80,8 @@ def vector_regions(m: SynthesisMap, *, snap: float | None = None) -> dict[frozen
         A computed slice (its ``curves`` and grid labels ``tie``).
     snap : float, optional
         How far a curve end may be extended to meet another curve (length units). Default
-        two grid cells.
+        two grid cells or 2 % of the frame's width, whichever is larger (curves stop short
+        of their junctions by about a fixed distance, not a fixed number of cells).
 
     Returns
     -------
@@ -103,8 +104,8 @@ def vector_regions(m: SynthesisMap, *, snap: float | None = None) -> dict[frozen
     dx = float(x[1] - x[0]) if len(x) > 1 else 1.0
     dy = float(y[1] - y[0]) if len(y) > 1 else 1.0
     cell = max(dx, dy)
-    snap = 2.0 * cell if snap is None else float(snap)
     x0, x1, y0, y1 = m.extent
+    snap = max(2.0 * cell, 0.02 * (x1 - x0)) if snap is None else float(snap)
     frame = shapely.box(x0, y0, x1, y1)
     pieces = [_extend(p, snap) for c in m.curves for p in _pieces(np.asarray(c.points), 2.5 * cell)]
     lines = [shapely.LineString(p) for p in pieces]
@@ -135,3 +136,14 @@ def vector_regions(m: SynthesisMap, *, snap: float | None = None) -> dict[frozen
             j = int(lab[np.argmin((px - q.x) ** 2 + (py - q.y) ** 2)])
         out.setdefault(j, []).append(f)
     return {m.tie_classes[j]: shapely.union_all(fs) for j, fs in out.items()}
+
+
+def agrees_with_grid(m: SynthesisMap, shapes: dict[frozenset[str], Any]) -> bool:
+    """Whether each label's polygon area is within half a cell along its outline of the area
+    of its grid cells (a face that failed to close merges two labels and fails this)."""
+    cell = float(max(m.x[1] - m.x[0], m.y[1] - m.y[0])) if len(m.x) > 1 else 1.0
+    for r in m.regions:
+        va = shapes[r.label].area if r.label in shapes else 0.0
+        if abs(va - r.area) > 0.5 * cell * r.to_shapely().length + 1e-9:
+            return False
+    return True
