@@ -2,15 +2,14 @@
 final polish of the candidates.
 
 Each stage is a separately compiled kernel called from :func:`search` (Python): no kernel
-holds the whole search, so the first use compiles smaller modules,.
+holds the whole search, so the first use compiles smaller modules, and on a cold cache
+(:func:`is_cold`) ``ksynth.solve`` compiles the regular stage in a second process while
+this one compiles the rest.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -31,9 +30,9 @@ __all__ = [
     "Body",
     "Store",
     "finish",
+    "is_cold",
     "new_store",
     "search",
-    "start_parallel_compile",
 ]
 
 
@@ -75,57 +74,12 @@ def search(
     return int(ncand), float(Tub)
 
 
-_started = False
-
-
-def _cold(dispatcher: object) -> bool:
+def is_cold(dispatcher: object) -> bool:
     """Whether numba's on-disk cache holds no compiled version of ``dispatcher``."""
     try:
         return not dispatcher._cache._cache_file._load_index()  # type: ignore[attr-defined]
     except Exception:  # an unexpected numba layout: assume warm, compile as usual
         return False
-
-
-def start_parallel_compile() -> subprocess.Popen[bytes] | None:
-    """On a cold cache, compile the regular stage in a second process; ``None`` otherwise.
-
-    Runs once per process. The caller compiles the other stages meanwhile and waits for
-    the process (``.wait()``) before it calls the regular stage, which then loads from the
-    cache; if the child fails, the regular stage simply compiles in this process.
-    """
-    global _started
-    if _started:
-        return None
-    _started = True
-    if os.environ.get("KSYNTH_COMPILE_CHILD") or (os.cpu_count() or 1) < 2:
-        return None
-    if not _cold(regular_stage):
-        return None
-    code = "from ksynth._kernels.search.driver import _compile_regular; _compile_regular()"
-    env = dict(os.environ, KSYNTH_COMPILE_CHILD="1")
-    try:
-        return subprocess.Popen(
-            [sys.executable, "-c", code],
-            env=env,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-    except OSError:
-        return None
-
-
-def _compile_regular() -> None:
-    """Compile the regular stage for the argument types :func:`search` passes (the child of
-    :func:`start_parallel_compile`): a small normalised car, as ``ksynth.solve`` builds it."""
-    tw = np.ascontiguousarray(np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0]]))
-    rot = tw[:, 2] != 0
-    cb = np.zeros((3, 2))
-    cb[1:, 1] = tw[1:, 0] / tw[1:, 2]
-    speed = np.hypot(tw[:, 0], tw[:, 1])
-    body = Body(tw, cb, rot, speed, np.array([1.0], dtype=np.float64))
-    gx, gy, gth = 1.0, 0.5, 0.3
-    arcs = arcs_of(body, gx, gy, gth)
-    regular_stage(body, arcs, gx, gy, gth, 20.0, 0.1, 3, 12, new_store(), 0)
 
 
 @njit(cache=True)

@@ -334,10 +334,9 @@ def forward(tw, word, dur, n, X, Y, TH):  # pragma: no cover - compiled
 
 
 @internal
-def endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
-    """Whether a word with durations reaches the goal: position to ``1e-11`` of the size of
-    the query (goal distance plus path length, so tiny queries are judged relatively) and
-    heading to ``1e-11`` rad."""
+def endpoint_error(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
+    """``(position error, heading error, size)`` of a word with durations against the goal;
+    the size of the query is the goal distance plus the path length."""
     X = np.empty(n + 1)
     Y = np.empty(n + 1)
     TH = np.empty(n + 1)
@@ -346,5 +345,12 @@ def endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
     for q in range(n):
         T += dur[q]
     size = math.hypot(gx, gy) + T
-    pe = max(abs(X[n] - gx), abs(Y[n] - gy))
-    return pe <= 1e-11 * size + 1e-300 and abs(wrap(TH[n] - gth)) <= 1e-11
+    return max(abs(X[n] - gx), abs(Y[n] - gy)), abs(wrap(TH[n] - gth)), size
+
+
+@internal
+def endpoint_ok(tw, word, dur, n, gx, gy, gth):  # pragma: no cover - compiled
+    """Whether a word with durations reaches the goal: position to ``1e-11`` of the size of
+    the query (so tiny queries are judged relatively) and heading to ``1e-11`` rad."""
+    pe, he, size = endpoint_error(tw, word, dur, n, gx, gy, gth)
+    return pe <= 1e-11 * size + 1e-300 and he <= 1e-11

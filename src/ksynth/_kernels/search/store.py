@@ -7,9 +7,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..geometry import wrap
 from .common import INF, internal
-from .integrate import endpoint_ok, forward
+from .integrate import endpoint_error, endpoint_ok
 from .polish import polish
 
 
@@ -27,16 +26,7 @@ def add_candidate(
     by Newton on its word's Lagrange system (:func:`polish`). Returns ``(ncand, T)``,
     ``T = inf`` for a rejected one.
     """
-    X = np.empty(n + 1)
-    Y = np.empty(n + 1)
-    TH = np.empty(n + 1)
-    forward(tw, word, dur, n, X, Y, TH)
-    Tsum = 0.0
-    for q in range(n):
-        Tsum += dur[q]
-    size = math.hypot(gx, gy) + Tsum
-    perr = max(abs(X[n] - gx), abs(Y[n] - gy))
-    herr = abs(wrap(TH[n] - gth))
+    perr, herr, size = endpoint_error(tw, word, dur, n, gx, gy, gth)
     if perr > 1e-11 * size + 1e-300 or herr > 1e-11:
         # a near miss: the multiplier of a root is known only to rounding of the scan (a
         # double root of the singular quadratic, a far goal that amplifies it); Newton on
