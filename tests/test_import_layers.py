@@ -26,7 +26,7 @@ LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
     ("models", {"controls", "systems", "path"}),
-    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "solve"}),
+    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"}),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     ("faces", {"plot", "view", "cli", "demo", "style", "__main__"}),

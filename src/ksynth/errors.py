@@ -39,6 +39,7 @@ __all__ = [
     "NonFiniteError",
     "NonPositiveError",
     "OutOfRangeError",
+    "SearchFailedError",
     "ShapeError",
     "UnknownControlError",
     "UnreachableGoalError",
@@ -109,6 +110,16 @@ class FileFormatError(KsynthError):
 
 class UnreachableGoalError(KsynthError):
     """No path of the system reaches the goal."""
+
+
+class SearchFailedError(UnreachableGoalError):
+    """The search found no certified path within its bounds.
+
+    Raised only for goals that may be reachable (the system is controllable, or the goal
+    may lie on the start's orbit) but for which nothing the search tried reached them:
+    raise ``max_length`` or the search's resolution options (``dpsi`` in 2-D;
+    ``max_segments``, ``starts`` in 3-D).
+    """
 
 
 class NoMinimizerError(KsynthError):

@@ -104,10 +104,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, systems
+from . import _validate, spatial_search, systems
 from ._kernels import load
 from .controls import Control, System
 from .errors import (
+    SearchFailedError,
     ControlSetError,
     DimensionMismatchError,
     DomainError,
@@ -140,15 +141,6 @@ DEFAULTS: dict[str, Any] = {
     "max_segments": 12,
     "certify_tol": 1e-8,
 }
-
-
-class SearchFailedError(UnreachableGoalError):
-    """The generic search found no certified path within its bounds.
-
-    Raised only for goals that are reachable in principle (the system is controllable) but
-    for which no extremal within the time bound and resolution reached the goal; raise
-    ``max_length`` or refine ``dpsi``.
-    """
 
 
 # ---------------------------------------------------------------------------------------
@@ -319,6 +311,14 @@ def _check_pose(q: Any, name: str) -> Array:
     return a
 
 
+def _check_method_3d(method: Any) -> None:
+    if method not in ("auto", "pmp"):
+        raise DomainError(
+            f"a spatial system is solved by the search: method must be 'auto' or 'pmp', "
+            f"got {method!r}"
+        )
+
+
 def _check_method(method: Any) -> str:
     if method not in _METHODS:
         raise DomainError(f"method must be one of {', '.join(map(repr, _METHODS))}, got {method!r}")
@@ -352,16 +352,27 @@ def shortest_path(
     *,
     method: str = "auto",
     max_length: float | None = None,
+    free_orientation: bool = False,
     **options: Any,
 ) -> Path:
-    """A time-optimal path of a planar system from ``start`` to ``goal``, certified.
+    """A time-optimal path of a planar or spatial system from ``start`` to ``goal``, certified.
 
     Parameters
     ----------
     system : System
-        Planar controls: rotations about body-fixed centres and translations.
-    start, goal : array_like, shape (3,)
-        Poses ``(x, y, θ)`` (θ in radians, CCW from +x).
+        Rotations about body-fixed centres and translations, planar or spatial. A spatial
+        system is solved by the word search of :mod:`ksynth.spatial_search` (options
+        ``max_segments``, ``starts``, ``seed``, ``certify_tol``; ``docs/spatial_search.md``
+        says what it is complete up to).
+    start, goal : array_like, shape (3,), or (4, 4) or an (R, p) pair
+        Planar poses ``(x, y, θ)`` (θ in radians, CCW from +x); spatial poses as
+        homogeneous matrices (:func:`ksynth.se3.pose` builds them from x, y, z, roll,
+        pitch, yaw) or ``(R, p)`` pairs.
+    free_orientation : bool
+        Spatial systems only: reach the goal's position with any orientation. The
+        transversality condition then asks the multiplier ``μ = (k, J)`` to exert no
+        moment about the goal point: ``J = p_goal × k`` (``c = 0`` in the seed paper's
+        ``(k, c)``), so ``H_u = k · (velocity of the goal point under u)``.
     method : {"auto", "analytic", "pmp"}
         See the module docstring. ``"analytic"`` needs a Dubins or Reeds–Shepp car
         (:func:`closed_form_of`).
@@ -417,6 +428,14 @@ def shortest_path(
     True
     """
     t0 = time.perf_counter()
+    if isinstance(system, System) and system.dim == 3:
+        _check_method_3d(method)
+        return spatial_search.shortest_path_3d(
+            system, start, goal, free_orientation=free_orientation, max_length=max_length,
+            **options,
+        )  # fmt: skip
+    if free_orientation:
+        raise DomainError("free_orientation applies to spatial systems; a planar goal is a full pose")
     system = _check_system(system)
     st = _check_pose(start, "start")
     gl = _check_pose(goal, "goal")

@@ -1,0 +1,358 @@
+"""Shortest paths of spatial rigid bodies (SE(3)) with a discrete control set.
+
+:func:`ksynth.shortest_path` comes here for a 3-D system. The search (``docs/spatial_search.md``
+says what it is complete up to):
+
+1. **Exact families.** Translations only: the linear programme ``min Σ t`` subject to
+   ``Σ t_i v_i = Δp`` in the start frame (references §6.5, item 2; the orientation cannot
+   change). One control: the angle of the goal on its orbit over the rate (item 3).
+2. **Words.** Every word of up to ``max_segments`` segments (no control twice in a row,
+   none next to its reverse) is a serial chain whose joints are the durations: its reach
+   equations (6, or 3 with a free orientation) are solved by Levenberg–Marquardt from a
+   Latin hypercube of seeds, and the length is minimised on the solution set by Newton on
+   the square Lagrange system ``(end(t) = goal, A(t) μ = 1)`` (references §3.2, §6.2).
+3. **Insertion.** Where the maximum condition fails on one of the shortest candidates (a
+   control ``u`` with ``H_u > H`` somewhere), inserting ``u`` there shortens the path to
+   first order: the longer word is solved again, until the condition holds.
+4. The shortest candidate gets its certificate (:func:`ksynth.pmp.certify`).
+
+The answer is the shortest path among those found: optimal if the optimum's word is among
+the words tried and a seed converged to it. The certificate is a necessary condition.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _kernels, _validate
+from .controls import System
+from .errors import (
+    DomainError,
+    SearchFailedError,
+    ShapeError,
+    UnreachableGoalError,
+)
+from .path import Path
+
+__all__ = ["DEFAULTS", "lie_dimension", "shortest_path_3d"]
+
+Array = NDArray[np.float64]
+
+#: Options of the spatial search (``shortest_path(..., **options)``).
+DEFAULTS: dict[str, Any] = {
+    "max_segments": None,  # default: see _default_segments
+    "starts": 8,
+    "seed": 0,
+    "certify_tol": 1e-8,
+}
+
+#: The default ``max_segments`` is the largest that keeps the number of words under this.
+WORD_BUDGET = 8000
+
+
+def _as_pose(q: Any, name: str) -> Array:
+    """A (4, 4) pose from a homogeneous matrix or an ``(R, p)`` pair, checked."""
+    if isinstance(q, tuple | list) and len(q) == 2 and np.ndim(q[0]) == 2:
+        R = _validate.finite(q[0], f"{name}[0]")
+        p = _validate.finite(q[1], f"{name}[1]")
+        if R.shape != (3, 3) or p.shape != (3,):
+            raise ShapeError(
+                f"{name} as (R, p) needs R of shape (3, 3) and p of shape (3,), got "
+                f"{R.shape} and {p.shape}"
+            )
+        m = np.eye(4)
+        m[:3, :3] = R
+        m[:3, 3] = p
+    else:
+        m = _validate.finite(q, name)
+        if m.shape != (4, 4):
+            raise ShapeError(
+                f"{name} must be a spatial pose: a (4, 4) homogeneous matrix or an (R, p) "
+                f"pair, got shape {m.shape}"
+            )
+    R = m[:3, :3]
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise DomainError(f"{name}'s rotation block is not a rotation (RᵀR ≠ I or det R < 0)")
+    if np.abs(m[3] - (0.0, 0.0, 0.0, 1.0)).max() > 0:
+        raise DomainError(f"{name}'s last row must be (0, 0, 0, 1), got {m[3].tolist()}")
+    return m
+
+
+def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    unknown = sorted(set(options) - set(DEFAULTS))
+    if unknown:
+        raise DomainError(
+            f"unknown option(s) {', '.join(unknown)} for a spatial system; known: "
+            f"{', '.join(sorted(DEFAULTS))}"
+        )
+    opts = dict(DEFAULTS)
+    opts.update(options)
+    ms = opts["max_segments"]
+    if ms is not None and (isinstance(ms, bool) or not isinstance(ms, int | np.integer) or not 1 <= ms <= 12):
+        raise DomainError(f"max_segments must be an integer in [1, 12], got {ms!r}")
+    st = opts["starts"]
+    if isinstance(st, bool) or not isinstance(st, int | np.integer) or st < 1:
+        raise DomainError(f"starts must be a positive integer, got {st!r}")
+    if isinstance(opts["seed"], bool) or not isinstance(opts["seed"], int | np.integer) or opts["seed"] < 0:
+        raise DomainError(f"seed must be an integer >= 0, got {opts['seed']!r}")
+    _validate.positive(opts["certify_tol"], "certify_tol")
+    return opts
+
+
+def _bracket(a: Array, b: Array) -> Array:
+    """Lie bracket of twists ``(v, ω)``: ``(ω_a × v_b - ω_b × v_a, ω_a × ω_b)``."""
+    return np.concatenate(
+        [np.cross(a[3:], b[:3]) - np.cross(b[3:], a[:3]), np.cross(a[3:], b[3:])]
+    )
+
+
+def lie_dimension(system: System, tol: float = 1e-9) -> int:
+    """Dimension of the Lie algebra the controls' twists generate (brackets included).
+
+    By the orbit theorem (Sussmann 1973) the set reachable from a pose is a manifold of this
+    dimension: 6 for a body that can reach every nearby pose (the airplane), 3 for a planar
+    control set written in 3-D, 3 for translations in three directions.
+    """
+    basis: list[Array] = []
+
+    def add(x: Array) -> bool:
+        M = np.array([*basis, x])
+        s = np.linalg.svd(M, compute_uv=False)
+        if s[-1] > tol * max(1.0, s[0]):
+            basis.append(x)
+            return True
+        return False
+
+    for x in system.twists:
+        if np.abs(x).max() > 0:
+            add(np.asarray(x, float))
+    grew = True
+    while grew and len(basis) < 6:
+        grew = False
+        for a, b in itertools.combinations(list(basis), 2):
+            if add(_bracket(a, b)):
+                grew = True
+            if len(basis) == 6:
+                break
+    return len(basis)
+
+
+def _arrays(system: System, ell: float) -> tuple[Array, ...]:
+    """The kernel's control arrays (lengths in units of ``ell``) and reverse indices."""
+    tw = np.asarray(system.twists, float)
+    V = np.ascontiguousarray(tw[:, :3] / ell)
+    W = np.ascontiguousarray(tw[:, 3:])
+    rate = np.linalg.norm(W, axis=1)
+    ax = np.zeros_like(W)
+    cen = np.zeros_like(W)
+    rot = rate > 0
+    ax[rot] = W[rot] / rate[rot, None]
+    cen[rot] = np.cross(W[rot], V[rot]) / (rate[rot, None] ** 2)
+    opp = np.full(len(tw), -1, np.int64)
+    for i, j in itertools.permutations(range(len(tw)), 2):
+        if np.allclose(tw[i], -tw[j], rtol=0.0, atol=1e-14 * (1.0 + np.abs(tw[i]).max())):
+            opp[i] = j
+    return V, W, rate, ax, cen, opp
+
+
+def _length_unit(system: System) -> float:
+    """``ℓ = max |v| / max |ω|`` over the controls (1 without rotations or translations)."""
+    tw = system.twists
+    v = float(np.linalg.norm(tw[:, :3], axis=1).max())
+    w = float(np.linalg.norm(tw[:, 3:], axis=1).max())
+    return v / w if v > 0 and w > 0 else 1.0
+
+
+def _default_segments(m: int, opp: Array, dof: int) -> int:
+    """``dof + 2`` segments (a planar set embedded in 3-D: 5, as the Reeds–Shepp car's
+    longest optimal word), fewer where the count of words would pass :data:`WORD_BUDGET`."""
+    choices = m - 1 - (1 if (opp >= 0).any() else 0)
+    total, n = 0, 0
+    while n < 12:
+        count = m * max(choices, 1) ** n
+        if total + count > WORD_BUDGET and n > 0:
+            break
+        total += count
+        n += 1
+    return max(min(n, dof + 2), 1)
+
+
+def _finish(path: Path, tol: float) -> Path:
+    cert = path.certificate(tol)
+    path._meta["certificate"] = {
+        "ok": bool(cert.ok),
+        "normal": bool(cert.normal),
+        "unique": bool(cert.unique),
+        "mu": [float(v) for v in np.asarray(cert.mu)],
+        "H": float(cert.H),
+        "margin": float(cert.margin),
+        "reason": str(cert.reason),
+    }
+    return path
+
+
+def _translations_only(
+    system: System, start: Array, rel: Array, free: bool, t0: float, tol: float
+) -> Path:
+    """The LP ``min Σ t`` s.t. ``Σ t_i v_i = Δp`` (start frame), by its basic solutions."""
+    if not free and np.abs(rel[:3, :3] - np.eye(3)).max() > 1e-12:
+        raise UnreachableGoalError(
+            f"system {system.name!r} has only translations, so the orientation cannot "
+            "change; start and goal orientations differ"
+        )
+    v = system.twists[:, :3]
+    d = rel[:3, 3]
+    scale = 1.0 + float(np.abs(d).max())
+    best: tuple[float, list[tuple[int, float]]] | None = None
+    if np.abs(d).max() == 0.0:
+        best = (0.0, [])
+    for size in (1, 2, 3):
+        for idx in itertools.combinations(range(len(v)), size):
+            M = v[list(idx)].T  # (3, size)
+            x, *_ = np.linalg.lstsq(M, d, rcond=None)
+            if np.abs(M @ x - d).max() > 1e-12 * scale or (x < -1e-14 * scale).any():
+                continue
+            x = np.maximum(x, 0.0)
+            T = float(x.sum())
+            if best is None or T < best[0] - 1e-15 * scale:
+                best = (T, [(i, float(t)) for i, t in zip(idx, x, strict=True)])
+    if best is None:
+        raise UnreachableGoalError(
+            f"system {system.name!r} has only translations and the displacement "
+            f"{d.tolist()} (start frame) is outside the cone of their velocities"
+        )
+    segs = [(system.controls[i], t) for i, t in best[1] if t > 0]
+    path = Path(system, start, segs, meta={"method": "lp", "family": "translations"})
+    path._meta["seconds"] = time.perf_counter() - t0
+    return _finish(path, tol)
+
+
+def _single_control(
+    system: System, start: Array, rel: Array, free: bool, t0: float, tol: float
+) -> Path:
+    """One control: the goal must lie on its orbit; the time is angle / rate (or
+    distance / speed)."""
+    u = system.controls[0]
+    v, w = np.asarray(u.twist[:3], float), np.asarray(u.twist[3:], float)
+    rate = float(np.linalg.norm(w))
+    d = rel[:3, 3]
+    scale = 1.0 + float(np.abs(d).max())
+    if rate == 0.0:
+        T = float(d @ v) / float(v @ v)
+        ok = T >= 0 and np.abs(T * v - d).max() <= 1e-12 * scale
+        ok = ok and (free or np.abs(rel[:3, :3] - np.eye(3)).max() <= 1e-12)
+        candidates = [T] if ok else []
+    else:
+        axis = w / rate
+        centre = np.cross(w, v) / rate**2
+        # the body point on the axis stays put; angles from the goal's rotation (or, with a
+        # free orientation, from where the body origin lands on its circle)
+        R = rel[:3, :3]
+        if free:
+            a = -centre - axis * (axis @ -centre)
+            b = (d - centre) - axis * (axis @ (d - centre))
+            ang = math.atan2(float(axis @ np.cross(a, b)), float(a @ b))
+        else:
+            ang = math.atan2(
+                float(axis @ np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]))
+                / 2.0,
+                (float(np.trace(R)) - 1.0) / 2.0,
+            )
+        ang %= 2 * math.pi
+        T = ang / rate
+        q = Path(system, np.eye(4), [(u, T)] if T > 0 else []).end()
+        err = np.abs(q[:3, 3] - d).max() / scale
+        if not free:
+            err = max(err, float(np.abs(q[:3, :3] - R).max()))
+        candidates = [T] if err <= 1e-10 else []
+    if not candidates:
+        raise UnreachableGoalError(
+            f"system {system.name!r} has the single control {u.name!r}; the goal is not on "
+            "its orbit from the start"
+        )
+    T = candidates[0]
+    segs = [(u, T)] if T > 0 else []
+    path = Path(system, start, segs, meta={"method": "rotation" if rate else "lp",
+                                           "family": "single-control"})  # fmt: skip
+    path._meta["seconds"] = time.perf_counter() - t0
+    return _finish(path, tol)
+
+
+def shortest_path_3d(
+    system: System,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    free_orientation: bool = False,
+    max_length: float | None = None,
+    **options: Any,
+) -> Path:
+    """The shortest path found of a spatial system (see :func:`ksynth.shortest_path`)."""
+    t0 = time.perf_counter()
+    st = _as_pose(start, "start")
+    gl = _as_pose(goal, "goal")
+    if not isinstance(free_orientation, bool | np.bool_):
+        raise DomainError(f"free_orientation must be True or False, got {free_orientation!r}")
+    free = bool(free_orientation)
+    opts = _check_options(options)
+    bound = None if max_length is None else float(_validate.positive(max_length, "max_length"))
+    tol = float(opts["certify_tol"])
+    # the goal frame: the goal is the identity (with a free orientation its rotation only
+    # fixes the frame's axes)
+    rel = np.linalg.solve(gl, st)
+    rel[3] = (0.0, 0.0, 0.0, 1.0)
+    tw = system.twists
+    if np.abs(tw[:, 3:]).max() == 0.0:
+        return _translations_only(system, st, np.linalg.inv(rel), free, t0, tol)
+    if len(system.controls) == 1:
+        return _single_control(system, st, np.linalg.inv(rel), free, t0, tol)
+    ell = _length_unit(system)
+    V, W, rate, ax, cen, opp = _arrays(system, ell)
+    dof = lie_dimension(system)
+    nmax = opts["max_segments"] or _default_segments(len(tw), opp, dof)
+    R0 = np.ascontiguousarray(rel[:3, :3])
+    p0 = np.ascontiguousarray(rel[:3, 3] / ell)
+    vmax = float(np.linalg.norm(V, axis=1).max())
+    wmax = float(rate.max())
+    dist = float(np.linalg.norm(p0))
+    tscale = max(2 * math.pi / wmax, 2.0 * dist / vmax if vmax > 0 else 0.0)
+    K = _kernels.load("spatial")
+    lens, ns, words, durs, mus, counts = K.search(
+        R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
+        np.int64(dof), float(tscale), np.uint64(opts["seed"]),
+    )  # fmt: skip
+    found = [c for c in range(len(lens)) if np.isfinite(lens[c])]
+    if bound is not None:
+        found = [c for c in found if lens[c] <= bound]
+    if not found:
+        raise SearchFailedError(
+            f"no word of up to {nmax} segments of {system.name!r} reaches the goal"
+            + (f" within max_length={bound:g}" if bound is not None else "")
+            + f" from {opts['starts']} seeds each; raise max_segments or starts"
+            + ("" if dof == 6 or free else f" (the controls generate a {dof}-dimensional "
+               "set of motions: the goal may be off the start's orbit)")  # fmt: skip
+        )
+    c = found[0]
+    n = int(ns[c])
+    segs = [(system.controls[int(words[c, j])], float(durs[c, j])) for j in range(n)]
+    meta = {
+        "method": "pmp",
+        "family": "spatial-words",
+        "max_segments": int(nmax),
+        "starts": int(opts["starts"]),
+        "words_tried": int(counts[0]),
+        "solutions": int(counts[1]),
+        "insertions": int(counts[2]),
+        "lie_dimension": dof,
+        "free_orientation": free,
+    }
+    path = Path(system, st, segs, meta=meta)
+    path._meta["seconds"] = time.perf_counter() - t0
+    return _finish(path, tol)
