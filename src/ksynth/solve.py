@@ -108,11 +108,11 @@ from . import _validate, spatial_search, systems
 from ._kernels import load
 from .controls import Control, System
 from .errors import (
-    SearchFailedError,
     ControlSetError,
     DimensionMismatchError,
     DomainError,
     NoMinimizerError,
+    SearchFailedError,
     ShapeError,
     UnknownControlError,
     UnreachableGoalError,
@@ -435,7 +435,9 @@ def shortest_path(
             **options,
         )  # fmt: skip
     if free_orientation:
-        raise DomainError("free_orientation applies to spatial systems; a planar goal is a full pose")
+        raise DomainError(
+            "free_orientation applies to spatial systems; a planar goal is a full pose"
+        )
     system = _check_system(system)
     st = _check_pose(start, "start")
     gl = _check_pose(goal, "goal")

@@ -95,12 +95,18 @@ def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
     opts = dict(DEFAULTS)
     opts.update(options)
     ms = opts["max_segments"]
-    if ms is not None and (isinstance(ms, bool) or not isinstance(ms, int | np.integer) or not 1 <= ms <= 12):
+    if ms is not None and (
+        isinstance(ms, bool) or not isinstance(ms, int | np.integer) or not 1 <= ms <= 12
+    ):
         raise DomainError(f"max_segments must be an integer in [1, 12], got {ms!r}")
     st = opts["starts"]
     if isinstance(st, bool) or not isinstance(st, int | np.integer) or st < 1:
         raise DomainError(f"starts must be a positive integer, got {st!r}")
-    if isinstance(opts["seed"], bool) or not isinstance(opts["seed"], int | np.integer) or opts["seed"] < 0:
+    if (
+        isinstance(opts["seed"], bool)
+        or not isinstance(opts["seed"], int | np.integer)
+        or opts["seed"] < 0
+    ):
         raise DomainError(f"seed must be an integer >= 0, got {opts['seed']!r}")
     _validate.positive(opts["certify_tol"], "certify_tol")
     return opts
@@ -108,9 +114,7 @@ def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
 
 def _bracket(a: Array, b: Array) -> Array:
     """Lie bracket of twists ``(v, ω)``: ``(ω_a × v_b - ω_b × v_a, ω_a × ω_b)``."""
-    return np.concatenate(
-        [np.cross(a[3:], b[:3]) - np.cross(b[3:], a[:3]), np.cross(a[3:], b[3:])]
-    )
+    return np.concatenate([np.cross(a[3:], b[:3]) - np.cross(b[3:], a[:3]), np.cross(a[3:], b[3:])])
 
 
 def lie_dimension(system: System, tol: float = 1e-9) -> int:
@@ -144,7 +148,7 @@ def lie_dimension(system: System, tol: float = 1e-9) -> int:
     return len(basis)
 
 
-def _arrays(system: System, ell: float) -> tuple[Array, ...]:
+def _arrays(system: System, ell: float) -> tuple[Any, ...]:
     """The kernel's control arrays (lengths in units of ``ell``) and reverse indices."""
     tw = np.asarray(system.twists, float)
     V = np.ascontiguousarray(tw[:, :3] / ell)
@@ -324,7 +328,7 @@ def shortest_path_3d(
     dist = float(np.linalg.norm(p0))
     tscale = max(2 * math.pi / wmax, 2.0 * dist / vmax if vmax > 0 else 0.0)
     K = _kernels.load("spatial")
-    lens, ns, words, durs, mus, counts = K.search(
+    lens, ns, words, durs, _mus, counts = K.search(
         R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
         np.int64(dof), float(tscale), np.uint64(opts["seed"]),
     )  # fmt: skip
@@ -336,8 +340,12 @@ def shortest_path_3d(
             f"no word of up to {nmax} segments of {system.name!r} reaches the goal"
             + (f" within max_length={bound:g}" if bound is not None else "")
             + f" from {opts['starts']} seeds each; raise max_segments or starts"
-            + ("" if dof == 6 or free else f" (the controls generate a {dof}-dimensional "
-               "set of motions: the goal may be off the start's orbit)")  # fmt: skip
+            + (
+                ""
+                if dof == 6 or free
+                else f" (the controls generate a {dof}-dimensional "
+                "set of motions: the goal may be off the start's orbit)"
+            )
         )
     c = found[0]
     n = int(ns[c])

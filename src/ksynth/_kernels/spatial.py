@@ -251,6 +251,17 @@ def _wrap_duration(t, rate):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _wrap_rotation(t, rate):  # pragma: no cover - compiled
+    """A rotation's duration modulo its period; a translation's as it is."""
+    if rate == 0.0:
+        return t
+    per = 2.0 * math.pi / rate
+    if t < 0.0 or t >= per:
+        t = t - per * math.floor(t / per)
+    return t
+
+
+@njit(cache=True)
 def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no cover
     """Levenberg–Marquardt on the reach equations from durations ``t`` (kept >= 0).
 
@@ -482,7 +493,7 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
         ok = False
         for _h in range(12):
             for j in range(n):
-                t2[j] = t[j] + alpha * dz[j]
+                t2[j] = _wrap_rotation(t[j] + alpha * dz[j], RATE[word[j]])
             for a in range(q):
                 mu2[a] = mu[a] + alpha * dz[n + a]
             f2 = _kkt(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, DG2, Rs, ps, xs)
@@ -591,6 +602,41 @@ def solve_word(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free):  # pragma: no
 
 
 @njit(cache=True)
+def _inserted(
+    word, n, t, i, tau, u, eps, w2, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free
+):  # pragma: no cover
+    """The word with control ``u`` inserted for ``eps`` at time ``tau`` of segment ``i``,
+    solved (into ``w2``, ``t2``, ``mu2``); returns its segment count and length."""
+    k = 0
+    for j in range(i):
+        w2[k] = word[j]
+        t2[k] = t[j]
+        k += 1
+    w2[k] = word[i]
+    t2[k] = tau
+    k += 1
+    w2[k] = u
+    t2[k] = eps
+    k += 1
+    w2[k] = word[i]
+    t2[k] = t[i] - tau
+    k += 1
+    for j in range(i + 1, n):
+        w2[k] = word[j]
+        t2[k] = t[j]
+        k += 1
+    nn = _compact(w2, k, t2, 0.0)
+    L2 = solve_word(w2, nn, t2[:nn], mu2, R0, p0, V, W, RATE, AX, CEN, free)
+    if L2 < np.inf:
+        _period_reduce(w2, nn, t2, RATE)
+        nn2 = _compact(w2, nn, t2, 1e-13)
+        L3 = solve_word(w2, nn2, t2[:nn2], mu2, R0, p0, V, W, RATE, AX, CEN, free)
+        if L3 < np.inf:
+            return nn2, L3
+    return nn, L2
+
+
+@njit(cache=True)
 def _uniform(state):  # pragma: no cover - compiled
     """A 64-bit LCG (Knuth's MMIX constants) in [0, 1): reproducible seeds."""
     state[0] = (state[0] * 6364136223846793005 + 1442695040888963407) & 0xFFFFFFFFFFFFFFFF
@@ -632,9 +678,11 @@ def _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, n, t, mu):  # prag
 
 
 @njit(cache=True)
-def search(R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, seed):  # pragma: no cover
+def search(
+    R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, seed
+):  # pragma: no cover
     """All words of up to ``nmax`` segments (no control twice in a row, no control next to
-    its reverse ``OPP``), ``starts`` seeds each (2 for words longer than ``dof``, the
+    its reverse ``OPP``), ``starts`` seeds each (4 for words longer than ``dof``, the
     dimension of the reachable set: their solutions form families that Levenberg–Marquardt
     lands on from anywhere, and the Lagrange step then slides along them), then insertion
     where the maximum condition fails on the best candidates. Returns the keep list ``(len, n, word, t, mu)`` sorted by length and counters
@@ -671,7 +719,7 @@ def search(R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, se
                         tmp = perm[j, s_]
                         perm[j, s_] = perm[j, r_]
                         perm[j, r_] = tmp
-                ns = starts if n <= dof else min(starts, 2)
+                ns = starts if n <= dof else min(starts, 4)
                 for s_ in range(ns):
                     for j in range(n):
                         word[j] = idx[j]
@@ -725,35 +773,17 @@ def search(R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, se
             i = int(out[0])
             tau = out[1]
             u = int(out[2])
-            k = 0
-            for j in range(i):
-                w2[k] = word[j]
-                t2[k] = t[j]
-                k += 1
-            w2[k] = word[i]
-            t2[k] = tau
-            k += 1
-            w2[k] = u
-            t2[k] = 1e-3 * (1.0 + L)
-            k += 1
-            w2[k] = word[i]
-            t2[k] = t[i] - tau
-            k += 1
-            for j in range(i + 1, n):
-                w2[k] = word[j]
-                t2[k] = t[j]
-                k += 1
-            nn = _compact(w2, k, t2, 0.0)
-            counts[2] += 1
-            L2 = solve_word(w2, nn, t2[:nn], mu2, R0, p0, V, W, RATE, AX, CEN, free)
-            if L2 < np.inf:
-                _period_reduce(w2, nn, t2, RATE)
-                nn2 = _compact(w2, nn, t2, 1e-13)
-                L3 = solve_word(w2, nn2, t2[:nn2], mu2, R0, p0, V, W, RATE, AX, CEN, free)
-                if L3 < np.inf:
-                    nn = nn2
-                    L2 = L3
-            if not L2 < L - 1e-12 * (1.0 + L):
+            better = False
+            nn = 0
+            L2 = np.inf
+            for eps in (1e-3, 3e-2, 1e-1):
+                nn, L2 = _inserted(word, n, t, i, tau, u, eps * (1.0 + L), w2, t2, mu2,
+                                   R0, p0, V, W, RATE, AX, CEN, free)  # fmt: skip
+                counts[2] += 1
+                if L2 < L - 1e-12 * (1.0 + L):
+                    better = True
+                    break
+            if not better:
                 break
             n = nn
             L = L2

@@ -1,0 +1,250 @@
+"""The spatial search (``ksynth.shortest_path`` on 3-D systems) against independent oracles.
+
+* planar control sets written as 3-D controls (references §6.5, item 1): the planar closed
+  forms (Dubins, Reeds–Shepp) and the Balkcom–Mason diff-drive oracle;
+* translations only: ``scipy.optimize.linprog`` on the LP of references §4.5 in R³;
+* one rotation control: the angle on its orbit over the rate;
+* lower bounds (distance over the fastest speed, rotation angle over the fastest rate) and
+  feasible upper bounds (the end of a random path) on the airplane;
+* invariances: a rigid motion of both ends; reversal (reversed controls, goal → start).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+from scipy.spatial.transform import Rotation
+
+import ksynth
+from ksynth import Control, Path, System, se3, systems
+from ksynth.errors import DomainError, KsynthError, ShapeError, UnreachableGoalError
+from oracles import diff_drive as dd_oracle
+
+
+def _embed(U2: System) -> System:
+    """A planar control set as 3-D controls: axes along body z, velocities in body xy."""
+    return System(
+        tuple(Control(c.name, (c.twist[0], c.twist[1], 0, 0, 0, c.twist[2])) for c in U2.controls),
+        name=f"{U2.name} in 3-D",
+    )
+
+
+def _planar_pose(q: np.ndarray) -> np.ndarray:
+    """The 4×4 pose of ``(x, y, θ)`` built here (scipy), not by ksynth."""
+    m = np.eye(4)
+    m[:3, :3] = Rotation.from_euler("z", q[2]).as_matrix()
+    m[:2, 3] = q[:2]
+    return m
+
+
+def _random_goals(rng: np.random.Generator, n: int, box: float = 3.0) -> np.ndarray:
+    return np.column_stack([rng.uniform(-box, box, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+
+
+@pytest.mark.parametrize(
+    ("name", "count"), [("dubins", 200), ("differential_drive", 120), ("reeds_shepp", 12)]
+)
+def test_planar_embedding_matches_the_planar_optimum(name: str, count: int) -> None:
+    U2 = getattr(systems, name)()
+    U3 = _embed(U2)
+    rng = np.random.default_rng({"dubins": 1, "differential_drive": 2, "reeds_shepp": 3}[name])
+    starts = _random_goals(rng, count)
+    for q in starts:
+        p = ksynth.shortest_path(U3, _planar_pose(q), np.eye(4))
+        if name == "dubins":
+            ref = ksynth.dubins.distance(q, (0, 0, 0))
+        elif name == "reeds_shepp":
+            ref = ksynth.reeds_shepp.distance(q, (0, 0, 0))
+        else:
+            ref = dd_oracle.time(q, np.zeros(3))
+        assert p.length == pytest.approx(ref, rel=1e-8, abs=1e-10), (q, p.word)
+        assert np.abs(p.end() - np.eye(4)).max() < 1e-9
+        assert p.meta["certificate"]["ok"], p.meta["certificate"]["reason"]
+
+
+def _random_translations(rng: np.random.Generator, m: int) -> System:
+    return System(
+        tuple(
+            Control(f"T{i}", (*rng.normal(size=3) * rng.uniform(0.2, 3.0), 0, 0, 0))
+            for i in range(m)
+        )
+    )
+
+
+def test_translations_only_solve_the_linear_programme() -> None:
+    rng = np.random.default_rng(4)
+    solved = 0
+    for _ in range(60):
+        U = _random_translations(rng, int(rng.integers(3, 7)))
+        R = Rotation.random(random_state=rng).as_matrix()
+        start = np.eye(4)
+        start[:3, :3] = R
+        start[:3, 3] = rng.normal(size=3)
+        d = rng.normal(size=3) * 10 ** rng.uniform(-3, 3)
+        goal = start.copy()
+        goal[:3, 3] += R @ d
+        v = U.twists[:, :3]
+        lp = linprog(np.ones(len(v)), A_eq=v.T, b_eq=d, bounds=(0, None), method="highs")
+        if lp.status == 0:
+            p = ksynth.shortest_path(U, start, goal)
+            assert p.length == pytest.approx(lp.fun, rel=1e-9, abs=1e-12)
+            assert np.abs(p.end() - goal).max() < 1e-9 * (1 + np.abs(d).max())
+            solved += 1
+        else:
+            with pytest.raises(UnreachableGoalError):
+                ksynth.shortest_path(U, start, goal)
+    assert solved >= 20
+    U = _random_translations(rng, 4)
+    with pytest.raises(UnreachableGoalError, match="orientation"):
+        ksynth.shortest_path(U, np.eye(4), se3.pose(1, 0, 0, 0, 0, 0.3))
+
+
+def test_one_rotation_takes_the_angle_over_the_rate() -> None:
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        axis = Rotation.random(random_state=rng).as_matrix()[:, 0]
+        rate = rng.uniform(0.2, 5.0) * rng.choice([-1, 1])
+        centre = rng.normal(size=3) * 3
+        U = System((Control.rotation(center=centre, omega=axis * rate, name="C"),))
+        tau = rng.uniform(0, 2 * math.pi) / abs(rate)
+        start = se3.pose(*rng.normal(size=3), *rng.uniform(-1, 1, 3))
+        goal = Path(U, start, [("C", tau)]).end()
+        p = ksynth.shortest_path(U, start, goal)
+        assert p.length == pytest.approx(tau, rel=1e-9, abs=1e-12)
+        off = goal.copy()
+        off[:3, 3] += 0.1 * np.cross(axis, rng.normal(size=3)) + 0.1 * axis
+        with pytest.raises(UnreachableGoalError):
+            ksynth.shortest_path(U, start, off)
+
+
+def _random_path(U: System, rng: np.random.Generator, start: np.ndarray) -> Path:
+    n = int(rng.integers(5, 9))
+    segs: list[tuple[str, float]] = []
+    while len(segs) < n:
+        c = U.names[int(rng.integers(len(U.names)))]
+        if not segs or segs[-1][0] != c:
+            segs.append((c, float(rng.uniform(0.1, 1.2))))
+    return Path(U, start, segs)
+
+
+def test_airplane_bounds_and_reach() -> None:
+    U = systems.airplane()
+    rng = np.random.default_rng(6)
+    for _ in range(3):
+        start = se3.pose(*rng.normal(size=3), *rng.uniform(-1, 1, 3))
+        flown = _random_path(U, rng, start)
+        goal = flown.end()
+        p = ksynth.shortest_path(U, start, goal)
+        assert np.abs(p.end() - goal).max() < 1e-9
+        assert p.length <= flown.length * (1 + 1e-6)  # a feasible path bounds the optimum
+        dist = np.linalg.norm(goal[:3, 3] - start[:3, 3])
+        angle = Rotation.from_matrix(start[:3, :3].T @ goal[:3, :3]).magnitude()
+        assert p.length >= dist * (1 - 1e-12)  # every control moves the origin at speed 1
+        assert p.length >= angle * (1 - 1e-12)  # rates are 1
+
+
+def test_rigid_motion_of_both_ends_and_reversal() -> None:
+    U = _embed(systems.reeds_shepp())
+    rng = np.random.default_rng(7)
+    q = _random_goals(rng, 1)[0]
+    a = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), max_segments=4)
+    M = se3.pose(*rng.normal(size=3), *rng.uniform(-2, 2, 3))
+    b = ksynth.shortest_path(U, M @ _planar_pose(q), M, max_segments=4)
+    assert b.length == pytest.approx(a.length, rel=1e-9)
+    # reversal: the reversed controls from goal to start
+    Ur = System(tuple(c.reversed(c.name + "~") for c in U.controls))
+    r = ksynth.shortest_path(Ur, np.eye(4), _planar_pose(q), max_segments=4)
+    assert r.length == pytest.approx(a.length, rel=1e-9)
+    D = _embed(systems.dubins())
+    q2 = _random_goals(rng, 1)[0]
+    f = ksynth.shortest_path(D, _planar_pose(q2), np.eye(4))
+    Dr = System(tuple(c.reversed(c.name + "~") for c in D.controls))
+    g = ksynth.shortest_path(Dr, np.eye(4), _planar_pose(q2))
+    assert g.length == pytest.approx(f.length, rel=1e-9)
+
+
+def test_free_orientation_reaches_the_position_and_is_no_longer() -> None:
+    U = _embed(systems.dubins())
+    rng = np.random.default_rng(8)
+    for q in _random_goals(rng, 10):
+        full = ksynth.shortest_path(U, _planar_pose(q), np.eye(4))
+        free = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), free_orientation=True)
+        assert np.abs(free.end()[:3, 3]).max() < 1e-9
+        assert free.length <= full.length * (1 + 1e-12)
+        assert free.length >= np.hypot(*q[:2]) * (1 - 1e-12)
+        # a turn then a straight line to the point is feasible where the point is off
+        # the first turn's circle: an upper bound computed here (dense grid, refined)
+        ub = _turn_then_straight(q)
+        assert free.length <= ub * (1 + 1e-9) + 1e-12
+
+
+def _turn_then_straight(q: np.ndarray) -> float:
+    """Shortest unit-radius forward "turn, then straight" path from pose ``q`` to the
+    point (0, 0): minimised over the turn's sense and angle (grid, then bounded search)."""
+    from scipy.optimize import minimize_scalar
+
+    x, y, th = q
+    best = math.inf
+    for s in (1.0, -1.0):
+        cx, cy = x - s * math.sin(th), y + s * math.cos(th)
+        if math.hypot(cx, cy) < 1.0:
+            continue
+
+        def cost(a: float, s: float = s, cx: float = cx, cy: float = cy) -> float:
+            hx = th + s * a
+            px, py = cx + s * math.sin(hx), cy - s * math.cos(hx)
+            along = -(px * math.cos(hx) + py * math.sin(hx))
+            perp = abs(-px * math.sin(hx) + py * math.cos(hx))
+            return a + abs(along) + 1e3 * perp + (1e3 if along < 0 else 0.0)
+
+        grid = np.linspace(0, 2 * math.pi, 1441)
+        a0 = float(grid[int(np.argmin([cost(a) for a in grid]))])
+        r = minimize_scalar(cost, bounds=(max(0.0, a0 - 0.01), a0 + 0.01), method="bounded",
+                            options={"xatol": 1e-12})  # fmt: skip
+        best = min(best, float(r.fun))
+    return best
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "err"),
+    [
+        (np.eye(3), np.eye(4), ShapeError),
+        (np.full((4, 4), np.nan), np.eye(4), KsynthError),
+        (2 * np.eye(4), np.eye(4), DomainError),
+        ((np.eye(3), np.zeros(2)), np.eye(4), ShapeError),
+    ],
+)
+def test_bad_poses_raise(start: object, goal: object, err: type) -> None:
+    with pytest.raises(err):
+        ksynth.shortest_path(systems.airplane(), start, goal)
+
+
+def test_bad_options_raise() -> None:
+    U = systems.airplane()
+    with pytest.raises(DomainError, match="unknown option"):
+        ksynth.shortest_path(U, np.eye(4), np.eye(4), dpsi=0.1)
+    with pytest.raises(DomainError, match="method"):
+        ksynth.shortest_path(U, np.eye(4), np.eye(4), method="analytic")
+    with pytest.raises(DomainError, match="max_segments"):
+        ksynth.shortest_path(U, np.eye(4), np.eye(4), max_segments=0)
+    with pytest.raises(DomainError, match="free_orientation"):
+        ksynth.shortest_path(systems.dubins(), (1, 0, 0), (0, 0, 0), free_orientation=True)
+
+
+def test_start_equal_goal_is_the_empty_path() -> None:
+    U = _embed(systems.dubins())
+    p = ksynth.shortest_path(
+        U, _planar_pose(np.array([0.3, -0.2, 1.0])), _planar_pose(np.array([0.3, -0.2, 1.0]))
+    )
+    assert p.length == 0.0
+
+
+def test_rotation_pose_pair_is_accepted() -> None:
+    U = _embed(systems.dubins())
+    q = np.array([1.0, 2.0, 0.5])
+    m = _planar_pose(q)
+    a = ksynth.shortest_path(U, (m[:3, :3], m[:3, 3]), (np.eye(3), np.zeros(3)))
+    assert a.length == pytest.approx(ksynth.dubins.distance(q, (0, 0, 0)), rel=1e-8)
