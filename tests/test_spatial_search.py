@@ -248,3 +248,28 @@ def test_rotation_pose_pair_is_accepted() -> None:
     m = _planar_pose(q)
     a = ksynth.shortest_path(U, (m[:3, :3], m[:3, 3]), (np.eye(3), np.zeros(3)))
     assert a.length == pytest.approx(ksynth.dubins.distance(q, (0, 0, 0)), rel=1e-8)
+
+
+def test_relaxed_pairs_are_rotations_whose_axes_meet() -> None:
+    from ksynth.spatial_search import relaxed_pairs
+
+    U = systems.airplane()
+    pairs = {frozenset(p) for p in relaxed_pairs(U)}
+    # yaw axes (along z through (0, ±1, 0)) meet pitch axes (along y through (0, 0, ±1))
+    # at (0, ±1, ±1); two yaws (or two pitches) are parallel; S is no rotation
+    assert pairs == {frozenset(p) for p in (("L", "U"), ("L", "D"), ("R", "U"), ("R", "D"))}
+    for pair in pairs:
+        a, b = tuple(pair)
+        ca, cb = U[a], U[b]
+        meet = np.array([0.0, ca.center[1] + cb.center[1], ca.center[2] + cb.center[2]])
+        for c in (ca, cb):
+            off = meet - c.center
+            assert np.linalg.norm(np.cross(off, c.omega)) < 1e-12
+    assert relaxed_pairs(_embed(systems.reeds_shepp())) == []
+
+
+def test_cli_checks_the_pose_length(capsys: pytest.CaptureFixture[str]) -> None:
+    from ksynth.cli import main
+
+    assert main(["path", "airplane", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2
+    assert "6 numbers" in capsys.readouterr().err

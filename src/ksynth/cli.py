@@ -66,11 +66,26 @@ def _cmd_systems(args: argparse.Namespace) -> int:
     return 0
 
 
-def _solve(system: Any, start: Sequence[float], goal: Sequence[float], method: str) -> Any:
-    """The shortest path: a closed form when the system has one, the PMP search otherwise."""
+def _solve(
+    system: Any, start: Sequence[float], goal: Sequence[float], method: str, free: bool = False
+) -> Any:
+    """The shortest path: a closed form when the system has one, the PMP search otherwise.
+
+    Spatial systems take ``X Y Z ROLL PITCH YAW`` poses (intrinsic z-y'-x'')."""
+    from .errors import ShapeError
     from .solve import shortest_path
 
-    return shortest_path(system, start, goal, method=method)
+    want = 3 if system.dim == 2 else 6
+    for name, q in (("--start", start), ("--goal", goal)):
+        if len(q) != want:
+            what = "X Y TH" if want == 3 else "X Y Z ROLL PITCH YAW"
+            raise ShapeError(f"{name} of a {system.dim}-D system takes {want} numbers ({what})")
+    if system.dim == 3:
+        from .geometry import se3
+
+        return shortest_path(system, se3.pose(*start), se3.pose(*goal), method=method,
+                             free_orientation=free)  # fmt: skip
+    return shortest_path(system, start, goal, method=method, free_orientation=free)
 
 
 def _cmd_path(args: argparse.Namespace) -> int:
@@ -80,7 +95,7 @@ def _cmd_path(args: argparse.Namespace) -> int:
         raise UnknownControlError("give a SYSTEM name or --system FILE (one of the two)")
     _writable(args.plot, "--plot")
     system = _system(args.name or args.system_file, args.radius)
-    path = _solve(system, args.start, args.goal, args.method)
+    path = _solve(system, args.start, args.goal, args.method, args.free_orientation)
     if args.json:
         print(path.to_json(indent=2))
     else:
@@ -90,6 +105,10 @@ def _cmd_path(args: argparse.Namespace) -> int:
         print(f"segments: {segs}   (control, duration)")
         print(f"length:   {_fmt(path.length)}")
         end = path.end()
+        if path.dim == 3:
+            from .geometry import se3
+
+            end = se3.as_xyzrpy(end)
         print(f"end:      ({', '.join(_fmt(v) for v in end)})")
         for k, v in path.meta.items():
             if isinstance(v, str | int | float):
@@ -98,10 +117,13 @@ def _cmd_path(args: argparse.Namespace) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
-        from .plot import plot_path
+        from .plot import plot_path, plot_path_3d
 
-        ax = plot_path(path, circles=True)
-        ax.grid(alpha=0.3)
+        if path.dim == 3:
+            ax = plot_path_3d(path)
+        else:
+            ax = plot_path(path, circles=True)
+            ax.grid(alpha=0.3)
         ax.legend(loc="best")
         ax.set_title(f"{system.name}: {path.word}, length {path.length:.6g}")
         ax.figure.savefig(args.plot, dpi=110, bbox_inches="tight")
@@ -451,12 +473,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the systems as JSON")
     p.set_defaults(func=_cmd_systems)
 
-    pose = {"nargs": 3, "type": float, "metavar": ("X", "Y", "TH")}
     p = _sub(
         sub,
         "path",
         "the shortest path between two poses",
         "ksynth path dubins --start 0 0 0 --goal 1 1 0",
+        "ksynth path airplane --start 0 0 0 0 0 0 --goal 2 1 0.5 0 0 0.3 --plot air.png",
         "ksynth path reeds-shepp --start 0 0 0 --goal -1 0.5 2 --radius 0.5 --plot path.png",
         "ksynth path --system body.toml --start 0 0 0 --goal 1 0 0 --json > path.json",
     )
@@ -464,8 +486,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--system", dest="system_file", metavar="FILE", help="a JSON/TOML file of controls"
     )
-    p.add_argument("--start", required=True, help="start pose x y θ (θ in rad)", **pose)  # type: ignore[arg-type]
-    p.add_argument("--goal", required=True, help="goal pose x y θ (θ in rad)", **pose)  # type: ignore[arg-type]
+    p.add_argument(
+        "--start",
+        required=True,
+        nargs="+",
+        type=float,
+        metavar="Q",
+        help="start pose: x y θ (planar; θ in rad) or x y z roll pitch yaw (spatial; "
+        "intrinsic z-y'-x'', rad)",
+    )
+    p.add_argument(
+        "--goal", required=True, nargs="+", type=float, metavar="Q", help="goal pose, as --start"
+    )
+    p.add_argument("--free-orientation", action="store_true",
+                   help="spatial systems: reach the goal position with any orientation")  # fmt: skip
     p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument(
         "--method",

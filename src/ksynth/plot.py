@@ -102,6 +102,59 @@ def plot_path(
     return ax
 
 
+def plot_path_3d(path: Path, ax: Any = None, *, frames: int = 6, linewidth: float = 2.0) -> Any:
+    """Draw a spatial path in 3-D: one colour per control, body frames along it.
+
+    Parameters
+    ----------
+    path : Path
+        A spatial path.
+    ax : matplotlib 3-D Axes, optional
+        Drawn into a new figure when omitted.
+    frames : int
+        Body frames (x red, y green, z blue) drawn at this many evenly spaced times, the
+        start and end included.
+
+    Returns
+    -------
+    matplotlib Axes (3-D)
+    """
+    import matplotlib.pyplot as plt
+
+    if path.dim != 3:
+        raise DimensionMismatchError("plot_path_3d draws spatial paths; use plot_path")
+    if ax is None:
+        ax = plt.figure(figsize=(6.4, 5.6)).add_subplot(projection="3d")
+    names = path.system.names
+    colours = control_colours(len(names))
+    poses = path.poses()
+    labelled: set[str] = set()
+    for i, (c, t) in enumerate(path.segments):
+        if t <= 0:
+            continue
+        seg = Path(path.system, poses[i], [(c, t)]).sample()[:, :3, 3]
+        tag = f"control {c.name}"
+        ax.plot(seg[:, 0], seg[:, 1], seg[:, 2], color=colours[names.index(c.name)],
+                lw=linewidth, label=tag if tag not in labelled else None)  # fmt: skip
+        labelled.add(tag)
+    pts = path.sample()[:, :3, 3]
+    size = 0.08 * max(float(np.ptp(pts, axis=0).max()), 1e-3)
+    for q in path.sample(n=max(int(frames), 2)):
+        for k, col in enumerate(("tab:red", "tab:green", "tab:blue")):
+            a = q[:3, 3]
+            b = a + size * q[:3, k]
+            ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=col, lw=1.0)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    mid, half = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 1e-3)
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
+    return ax
+
+
 def _rot(theta: float) -> np.ndarray:
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s], [s, c]])

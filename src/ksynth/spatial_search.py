@@ -41,7 +41,7 @@ from .errors import (
 )
 from .path import Path
 
-__all__ = ["DEFAULTS", "lie_dimension", "shortest_path_3d"]
+__all__ = ["DEFAULTS", "lie_dimension", "relaxed_pairs", "shortest_path_3d"]
 
 Array = NDArray[np.float64]
 
@@ -164,6 +164,47 @@ def _arrays(system: System, ell: float) -> tuple[Any, ...]:
         if np.allclose(tw[i], -tw[j], rtol=0.0, atol=1e-14 * (1.0 + np.abs(tw[i]).max())):
             opp[i] = j
     return V, W, rate, ax, cen, opp
+
+
+def relaxed_pairs(system: System, tol: float = 1e-9) -> list[tuple[str, str]]:
+    """Pairs of rotations whose axes meet at one point without being parallel.
+
+    Their convex combinations are rotations about that point with axes between theirs:
+    relaxed controls that no control of the set is, reached only by chattering between the
+    pair (the airplane's ``L`` and ``U`` average to a turn of radius ``√2 ρ`` about the
+    diagonal axis through ``(0, ρ, ρ)``). Where an optimum needs one, the shortest time
+    is an infimum that no path attains.
+    """
+    out = []
+    cs = system.controls
+    for i, j in itertools.combinations(range(len(cs)), 2):
+        a, b = cs[i], cs[j]
+        if not (a.is_rotation and b.is_rotation):
+            continue
+        wa, wb = np.asarray(a.omega, float), np.asarray(b.omega, float)
+        n = np.cross(wa, wb)
+        if np.linalg.norm(n) <= tol * np.linalg.norm(wa) * np.linalg.norm(wb):
+            continue
+        d = np.asarray(a.center, float) - np.asarray(b.center, float)
+        if abs(float(d @ n)) <= tol * (1.0 + float(np.linalg.norm(d))) * float(np.linalg.norm(n)):
+            out.append((a.name, b.name))
+    return out
+
+
+def _chatters(names: list[str], pairs: list[tuple[str, str]]) -> bool:
+    """Whether the word alternates one relaxed pair five segments in a row."""
+    pairset = {frozenset(p) for p in pairs}
+    run = 1
+    for k in range(1, len(names)):
+        if k >= 2 and names[k] == names[k - 2] and frozenset(names[k - 1 : k + 1]) in pairset:
+            run += 1
+            if run >= 4:
+                return True
+        elif frozenset(names[k - 1 : k + 1]) in pairset:
+            run = 2
+        else:
+            run = 1
+    return False
 
 
 def _length_unit(system: System) -> float:
@@ -361,6 +402,10 @@ def shortest_path_3d(
         "lie_dimension": dof,
         "free_orientation": free,
     }
+    pairs = relaxed_pairs(system)
+    if pairs:
+        meta["relaxed_pairs"] = ", ".join("/".join(p) for p in pairs)
+        meta["chattering"] = _chatters([c.name for c, _ in segs], pairs)
     path = Path(system, st, segs, meta=meta)
     path._meta["seconds"] = time.perf_counter() - t0
     return _finish(path, tol)
