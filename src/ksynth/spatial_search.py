@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _kernels, _validate
 from .controls import System
 from .errors import (
+    DimensionMismatchError,
     DomainError,
     SearchFailedError,
     ShapeError,
@@ -72,6 +73,11 @@ def _as_pose(q: Any, name: str) -> Array:
         m[:3, 3] = p
     else:
         m = _validate.finite(q, name)
+        if m.shape == (3,):
+            raise DimensionMismatchError(
+                f"{name} is a planar pose (x, y, θ) but the system is spatial: give a (4, 4) "
+                "pose (ksynth.se3.pose(x, y, z, roll, pitch, yaw)) or an (R, p) pair"
+            )
         if m.shape != (4, 4):
             raise ShapeError(
                 f"{name} must be a spatial pose: a (4, 4) homogeneous matrix or an (R, p) "
