@@ -48,8 +48,10 @@ def check_extreme(mod, s, g, r):
     assert math.isfinite(d) and d >= 0.0
     # the straight-line bound to 2e-10 relative: the kernels' snapping floors are
     # min(absolute floor, 1e-10 * size), so a degenerate query a little below the
-    # floors' own size may be shortened by up to ~1e-10 of itself (1e-12 is open)
-    assert d >= dp * (1.0 - 2e-10), (d, dp)
+    # floors' own size may be shortened by up to ~1e-10 of itself (1e-12 is open); the
+    # displacement itself is known only to the rounding of the coordinates' difference
+    # (found: s_x = -1.192e-7, a displacement of 1.25e-14 differs by 4.5e-10 of itself)
+    assert d >= dp * (1.0 - 2e-10) - 4e-16 * coords, (d, dp)
     assert p.length == pytest.approx(d, rel=1e-12, abs=0.0)
     # the path's exact end: within 1e-9 of the query, plus the rounding of the path's own
     # length (1e-15 L, at most 1e-6 of the query in range) and of the coordinates
