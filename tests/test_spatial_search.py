@@ -20,7 +20,13 @@ from scipy.spatial.transform import Rotation
 
 import ksynth
 from ksynth import Control, Path, System, se3, systems
-from ksynth.errors import DomainError, KsynthError, ShapeError, UnreachableGoalError
+from ksynth.errors import (
+    DomainError,
+    KsynthError,
+    NoMinimizerError,
+    ShapeError,
+    UnreachableGoalError,
+)
 from oracles import diff_drive as dd_oracle
 
 
@@ -130,20 +136,75 @@ def _random_path(U: System, rng: np.random.Generator, start: np.ndarray) -> Path
     return Path(U, start, segs)
 
 
-def test_airplane_bounds_and_reach() -> None:
+def _chattered(relaxed_path: Path, U: System, N: int) -> Path:
+    """The relaxed path with each relaxed segment ``a+b`` of time ``τ`` replaced by ``N``
+    alternations of ``a`` for ``λτ/N`` and ``b`` for ``(1-λ)τ/N`` (``λ`` fitted here from
+    the twists): real paths of ``U`` that approach the relaxed one as ``N`` grows."""
+    segs: list[tuple[str, float]] = []
+    for c, tau in relaxed_path.segments:
+        if c.name in U.names:
+            segs.append((c.name, tau))
+            continue
+        a, b = c.name.split("+")
+        A = np.stack([U[a].twist, U[b].twist], axis=1)
+        lam, mu_ = np.linalg.lstsq(A, np.asarray(c.twist), rcond=None)[0]
+        assert np.abs(A @ (lam, mu_) - c.twist).max() < 1e-12 and abs(lam + mu_ - 1) < 1e-12
+        for _ in range(N):
+            segs += [(a, lam * tau / N), (b, mu_ * tau / N)]
+    return Path(U, relaxed_path.start, segs)
+
+
+def test_airplane_bounds_reach_and_chattering() -> None:
     U = systems.airplane()
     rng = np.random.default_rng(6)
-    for _ in range(3):
+    raised = 0
+    for _ in range(4):
         start = se3.pose(*rng.normal(size=3), *rng.uniform(-1, 1, 3))
         flown = _random_path(U, rng, start)
         goal = flown.end()
-        p = ksynth.shortest_path(U, start, goal)
-        assert np.abs(p.end() - goal).max() < 1e-9
-        assert p.length <= flown.length * (1 + 1e-6)  # a feasible path bounds the optimum
         dist = np.linalg.norm(goal[:3, 3] - start[:3, 3])
         angle = Rotation.from_matrix(start[:3, :3].T @ goal[:3, :3]).magnitude()
+        try:
+            p = ksynth.shortest_path(U, start, goal)
+        except NoMinimizerError as e:
+            raised += 1
+            rel = e.relaxed_path
+            assert np.abs(rel.end() - goal).max() < 1e-9
+            assert e.infimum == pytest.approx(rel.length, rel=1e-12)
+            assert e.infimum < e.best_path_length <= flown.length * (1 + 1e-6)
+            assert e.infimum >= max(dist, angle) * (1 - 1e-12)
+            # real paths approach it: chattering N times misses the goal by O(1/N)
+            errs = [np.abs(_chattered(rel, U, N).end() - goal).max() for N in (8, 64)]
+            assert errs[1] < errs[0] / 4 and errs[1] < 0.05
+            continue
+        assert np.abs(p.end() - goal).max() < 1e-9
+        assert p.length <= flown.length * (1 + 1e-6)  # a feasible path bounds the optimum
         assert p.length >= dist * (1 - 1e-12)  # every control moves the origin at speed 1
         assert p.length >= angle * (1 - 1e-12)  # rates are 1
+    assert raised >= 1  # the airplane's optima chatter for most such goals
+
+
+def test_relaxed_rotation_of_the_airplane() -> None:
+    from ksynth.spatial_search import relaxed_system
+
+    R = relaxed_system(systems.airplane())
+    c = R["L+U"]
+    # half L (ω = e_z about (0, 1, 0)) and half U (ω = -e_y about (0, 0, 1)): ω = (0, -½, ½)
+    # about the point (0, 1, 1) where the axes meet; the origin still moves at e_x
+    assert np.allclose(c.omega, (0, -0.5, 0.5), atol=1e-15)
+    assert np.allclose(c.velocity, np.cross(c.omega, -np.array([0.0, 1.0, 1.0])), atol=1e-15)
+    assert np.allclose(c.velocity, (1, 0, 0), atol=1e-15)
+
+
+def test_shortest_paths_batch_is_the_single_query() -> None:
+    U = _embed(systems.dubins())
+    rng = np.random.default_rng(9)
+    goals = np.stack([_planar_pose(q) for q in _random_goals(rng, 4)])
+    batch = ksynth.shortest_paths(U, np.eye(4), goals)
+    for g, p in zip(goals, batch, strict=True):
+        assert p.length == ksynth.shortest_path(U, np.eye(4), g).length
+    with pytest.raises(ShapeError):
+        ksynth.shortest_paths(U, np.eye(4), goals[:, :3])
 
 
 def test_rigid_motion_of_both_ends_and_reversal() -> None:

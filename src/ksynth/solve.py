@@ -475,9 +475,9 @@ def shortest_paths(
     Parameters
     ----------
     system : System
-    start : array_like, shape (3,) or (N, 3)
+    start : array_like, shape (3,) or (N, 3); (4, 4) or (N, 4, 4) for a spatial system
         One start for all goals, or one per goal.
-    goals : array_like, shape (N, 3)
+    goals : array_like, shape (N, 3) or (N, 4, 4)
     method, max_length, **options
         As :func:`shortest_path`.
     workers : int, optional
@@ -497,6 +497,8 @@ def shortest_paths(
     As :func:`shortest_path` (the first failing goal in order); ``ShapeError`` if the
     shapes do not match; ``DomainError`` for ``workers < 1``.
     """
+    if isinstance(system, System) and system.dim == 3:
+        return _spatial_batch(system, start, goals, method, max_length, options)
     system = _check_system(system)
     gl = _validate.finite(goals, "goals", (3,))
     if gl.ndim != 2:
@@ -533,6 +535,30 @@ def shortest_paths(
         with ProcessPoolExecutor(min(workers, len(chunks)), mp_context=ctx) as pool:
             return [p for part in pool.map(_search_chunk, chunks) for p in part]
     return _search_chunk((job, st, gl))
+
+
+def _spatial_batch(
+    system: System,
+    start: ArrayLike,
+    goals: ArrayLike,
+    method: str,
+    max_length: float | None,
+    options: Mapping[str, Any],
+) -> list[Path]:
+    """``shortest_paths`` of a spatial system: one search per goal, in order."""
+    _check_method_3d(method)
+    gl = _validate.finite(goals, "goals")
+    if gl.ndim != 3 or gl.shape[1:] != (4, 4):
+        raise ShapeError(f"goals of a spatial system must have shape (N, 4, 4), got {gl.shape}")
+    st = _validate.finite(start, "start")
+    if st.shape == (4, 4):
+        st = np.broadcast_to(st, gl.shape)
+    elif st.shape != gl.shape:
+        raise ShapeError(f"start must have shape (4, 4) or {gl.shape}, got {st.shape}")
+    return [
+        spatial_search.shortest_path_3d(system, a, b, max_length=max_length, **options)
+        for a, b in zip(st, gl, strict=True)
+    ]
 
 
 #: ``shortest_paths`` uses every core from this many generic-search queries on.

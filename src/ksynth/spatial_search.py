@@ -32,17 +32,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels, _validate
-from .controls import System
+from .controls import Control, System
 from .errors import (
     DimensionMismatchError,
     DomainError,
+    NoMinimizerError,
     SearchFailedError,
     ShapeError,
     UnreachableGoalError,
 )
 from .path import Path
 
-__all__ = ["DEFAULTS", "lie_dimension", "relaxed_pairs", "shortest_path_3d"]
+__all__ = ["DEFAULTS", "lie_dimension", "relaxed_pairs", "relaxed_system", "shortest_path_3d"]
 
 Array = NDArray[np.float64]
 
@@ -50,6 +51,8 @@ Array = NDArray[np.float64]
 DEFAULTS: dict[str, Any] = {
     "max_segments": None,  # default: see _default_segments
     "starts": 8,
+    "samples": 0,
+    "seeds": 48,
     "seed": 0,
     "certify_tol": 1e-8,
 }
@@ -197,6 +200,86 @@ def relaxed_pairs(system: System, tol: float = 1e-9) -> list[tuple[str, str]]:
     return out
 
 
+def relaxed_system(system: System) -> System:
+    """``system`` with the relaxed rotation of every :func:`relaxed_pair` added.
+
+    For rotations ``a``, ``b`` about one point ``P``, a singular arc on which ``H_a = H_b``
+    stays the maximum needs the momentum about ``P`` (in the body) to stay put, so the
+    relaxed control turns about it: ``Ω = λ ω_a + (1 - λ) ω_b`` with ``Ω ⟂ ω_a - ω_b``,
+    ``λ = (|ω_b|² - ω_a·ω_b) / |ω_a - ω_b|²`` (½ for equal rates: the airplane's ``L`` and
+    ``U`` give a turn of rate ``1/√2`` about the diagonal through ``(0, ρ, ρ)``). Its twist
+    is ``λ ξ_a + (1 - λ) ξ_b``; its name is ``"a+b"``. By the relaxation theorem
+    (Filippov 1962; Ważewski 1962) paths of ``system`` approach any path of the relaxed
+    one arbitrarily closely in time.
+    """
+    extra = []
+    for a, b in relaxed_pairs(system):
+        ca, cb = system[a], system[b]
+        wa, wb = np.asarray(ca.omega, float), np.asarray(cb.omega, float)
+        lam = float((wb @ wb - wa @ wb) / ((wa - wb) @ (wa - wb)))
+        tw = lam * np.asarray(ca.twist, float) + (1.0 - lam) * np.asarray(cb.twist, float)
+        extra.append(Control(f"{a}+{b}", tuple(float(x) for x in tw)))
+    return System(tuple(system.controls) + tuple(extra), name=f"relaxed {system.name}")
+
+
+def _relaxed_seeds(
+    system: System,
+    relaxed: System,
+    lens: Array,
+    ns: Array,
+    words: Array,
+    durs: Array,
+    source: System | None = None,
+) -> tuple[Any, Any, Any]:
+    """Seed words of the relaxed system: each found word with every alternating run of a
+    relaxed pair (two segments or more) replaced by that pair's relaxed rotation for the
+    run's time; the same with runs of three or more only; and with those runs' first and
+    last segments kept around the relaxed rotation. ``words`` index ``source`` (default
+    ``system``; ``relaxed`` for words already partly relaxed)."""
+    K = _kernels.load("spatial")
+    src = system if source is None else source
+    pairs = {frozenset(p): f"{p[0]}+{p[1]}" for p in relaxed_pairs(system)}
+    out: list[tuple[list[int], list[float]]] = []
+    for c in range(len(lens)):
+        if not np.isfinite(lens[c]):
+            break
+        names = [src.names[int(words[c, j])] for j in range(int(ns[c]))]
+        dur = [float(durs[c, j]) for j in range(int(ns[c]))]
+        for least, ends in ((2, False), (3, False), (3, True)):
+            w: list[int] = []
+            t: list[float] = []
+            i = 0
+            while i < len(names):
+                pair = frozenset(names[i : i + 2]) if i + 1 < len(names) else None
+                if pair in pairs:
+                    # extend while the word keeps alternating the pair
+                    j = i + 2
+                    while j < len(names) and names[j] == names[j - 2]:
+                        j += 1
+                    if j - i >= least:
+                        if ends:  # keep the run's first and last segments
+                            w += [relaxed.index(names[i]), relaxed.index(pairs[pair]),
+                                  relaxed.index(names[j - 1])]  # fmt: skip
+                            t += [dur[i], sum(dur[i + 1 : j - 1]), dur[j - 1]]
+                        else:
+                            w.append(relaxed.index(pairs[pair]))
+                            t.append(sum(dur[i:j]))
+                        i = j
+                        continue
+                w.append(relaxed.index(names[i]))
+                t.append(dur[i])
+                i += 1
+            if len(w) <= K.MAXN:
+                out.append((w, t))
+    n = np.array([len(w) for w, _ in out], np.int64)
+    W = np.zeros((len(out), K.MAXN), np.int64)
+    T = np.zeros((len(out), K.MAXN))
+    for k, (w, t) in enumerate(out):
+        W[k, : len(w)] = w
+        T[k, : len(t)] = t
+    return n, W, T
+
+
 def _chatters(names: list[str], pairs: list[tuple[str, str]]) -> bool:
     """Whether the word alternates one relaxed pair five segments in a row."""
     pairset = {frozenset(p) for p in pairs}
@@ -336,6 +419,74 @@ def _single_control(
     return _finish(path, tol)
 
 
+def _relaxed_check(
+    system: System,
+    st: Array,
+    R0: Array,
+    p0: Array,
+    ell: float,
+    free: bool,
+    lens: Array,
+    ns: Array,
+    words: Array,
+    durs: Array,
+    best: float,
+    opts: Mapping[str, Any],
+    tol: float,
+) -> None:
+    """Raise :class:`NoMinimizerError` where a path of the relaxed system (seeded by the
+    found words with their chattering runs relaxed, and all its words of up to 3 segments)
+    is shorter than every path found: the time is then an infimum approached only by
+    chattering."""
+    relaxed = relaxed_system(system)
+    K = _kernels.load("spatial")
+    V, W, rate, ax, cen, opp = _arrays(relaxed, ell)
+    runs = []
+    src, found = system, (lens, ns, words, durs)
+    for _round in range(3):  # relax the runs the last round left chattering
+        sn, sw, stt = _relaxed_seeds(system, relaxed, *found, source=src)
+        if not len(sn):
+            break
+        r = K.refine(R0, p0, V, W, rate, ax, cen, free, sn, sw, stt)
+        runs.append(r)
+        src, found = relaxed, r[:4]
+    runs.append(
+        K.search(R0, p0, V, W, rate, ax, cen, opp, free, np.int64(3), np.int64(opts["starts"]),
+                 np.int64(6), float(2 * math.pi / float(rate.max())), np.uint64(opts["seed"]),
+                 np.int64(0), np.int64(0))
+    )  # fmt: skip
+    m = len(system.controls)
+    cands = []
+    for r_len, r_n, r_w, r_t, _mu, _counts in runs:
+        for c in range(len(r_len)):
+            if not np.isfinite(r_len[c]):
+                break
+            n = int(r_n[c])
+            if any(int(r_w[c, j]) >= m and r_t[c, j] > 1e-9 for j in range(n)):
+                cands.append((float(r_len[c]), [(relaxed.controls[int(r_w[c, j])], float(r_t[c, j])) for j in range(n)]))  # fmt: skip
+    if not cands:
+        return
+    T_rel, segs = min(cands, key=lambda x: x[0])
+    if T_rel >= best * (1 - 1e-9) - 1e-12:
+        return
+    path = Path(relaxed, st, segs, meta={"method": "pmp", "family": "relaxed"})
+    cert = path.certificate(tol)
+    names = ", ".join(c.name for c in relaxed.controls[m:])
+    err = NoMinimizerError(
+        f"no shortest path of {system.name!r} found to this goal: the relaxed path "
+        f"{path.word} of time {T_rel:.12g} (certificate {'ok' if cert.ok else 'not ok'}) "
+        f"is shorter than every path found ({best:.12g}), and paths of the system approach "
+        f"it arbitrarily closely by chattering (it turns about points where two rotation "
+        f"axes meet: {names}). The shortest time is at most {T_rel:.12g}, an infimum no "
+        "path attains if the relaxed path is optimal (references §2.6)"
+    )
+    err.infimum = T_rel  # type: ignore[attr-defined]
+    err.certified = bool(cert.ok)  # type: ignore[attr-defined]
+    err.relaxed_path = path  # type: ignore[attr-defined]
+    err.best_path_length = best  # type: ignore[attr-defined]
+    raise err
+
+
 def shortest_path_3d(
     system: System,
     start: ArrayLike,
@@ -377,7 +528,8 @@ def shortest_path_3d(
     K = _kernels.load("spatial")
     lens, ns, words, durs, _mus, counts = K.search(
         R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
-        np.int64(dof), float(tscale), np.uint64(opts["seed"]),
+        np.int64(dof), float(tscale), np.uint64(opts["seed"]), np.int64(opts["samples"]),
+        np.int64(opts["seeds"]),
     )  # fmt: skip
     found = [c for c in range(len(lens)) if np.isfinite(lens[c])]
     if bound is not None:
@@ -395,6 +547,10 @@ def shortest_path_3d(
             )
         )
     c = found[0]
+    pairs = relaxed_pairs(system)
+    if pairs:
+        _relaxed_check(system, st, R0, p0, ell, free, lens, ns, words, durs, float(lens[c]),
+                       opts, tol)  # fmt: skip
     n = int(ns[c])
     segs = [(system.controls[int(words[c, j])], float(durs[c, j])) for j in range(n)]
     meta = {
@@ -405,10 +561,10 @@ def shortest_path_3d(
         "words_tried": int(counts[0]),
         "solutions": int(counts[1]),
         "insertions": int(counts[2]),
+        "extremals": int(counts[3]),
         "lie_dimension": dof,
         "free_orientation": free,
     }
-    pairs = relaxed_pairs(system)
     if pairs:
         meta["relaxed_pairs"] = ", ".join("/".join(p) for p in pairs)
         meta["chattering"] = _chatters([c.name for c, _ in segs], pairs)

@@ -678,15 +678,350 @@ def _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, n, t, mu):  # prag
 
 
 @njit(cache=True)
+def _hvalue(u, R, p, V, W, mu, free, pe, xi):  # pragma: no cover - compiled
+    """``H_u = ⟨μ, ξ_u⟩`` at pose ``(R, p)`` (free orientation: ``k·`` the velocity of the
+    goal point ``pe``)."""
+    _spatial(u, R, p, V, W, xi)
+    if free:
+        return (
+            mu[0] * (xi[0] + xi[4] * pe[2] - xi[5] * pe[1])
+            + mu[1] * (xi[1] + xi[5] * pe[0] - xi[3] * pe[2])
+            + mu[2] * (xi[2] + xi[3] * pe[1] - xi[4] * pe[0])
+        )
+    h = 0.0
+    for a in range(6):
+        h += mu[a] * xi[a]
+    return h
+
+
+@njit(cache=True)
+def _first_crossing(c, u, R, p, V, W, RATE, AX, CEN, mu, free, pe, smax):  # pragma: no cover
+    """First time ``s`` in ``(0, smax]`` at which ``H_u`` rises through ``H = 1`` while
+    control ``c`` runs from ``(R, p)`` (inf if none). Along a rotation of rate ``w``,
+    ``H_u(s) = α + β cos ws + γ sin ws`` (the adjoint of a rotation is linear in its
+    matrix); along a translation it is affine in ``s``. The coefficients come from three
+    (two) exact evaluations."""
+    xi = np.empty(6)
+    Rr = np.empty((3, 3))
+    pr = np.empty(3)
+    Rn = np.empty((3, 3))
+    pn = np.empty(3)
+    h0 = _hvalue(u, R, p, V, W, mu, free, pe, xi)
+    w = RATE[c]
+    if w == 0.0:
+        _relative(c, 1.0, V, RATE, AX, CEN, Rr, pr)
+        _step(R, p, Rr, pr, Rn, pn)
+        d = _hvalue(u, Rn, pn, V, W, mu, free, pe, xi) - h0
+        if d <= 0.0:
+            return np.inf
+        s = (1.0 - h0) / d
+        if s <= 1e-12:
+            return np.inf if h0 < 1.0 - 1e-12 else 1e-12
+        return s if s <= smax else np.inf
+    q = 0.5 * math.pi / w
+    _relative(c, q, V, RATE, AX, CEN, Rr, pr)
+    _step(R, p, Rr, pr, Rn, pn)
+    hq = _hvalue(u, Rn, pn, V, W, mu, free, pe, xi)
+    _relative(c, 2.0 * q, V, RATE, AX, CEN, Rr, pr)
+    _step(R, p, Rr, pr, Rn, pn)
+    hp = _hvalue(u, Rn, pn, V, W, mu, free, pe, xi)
+    al = 0.5 * (h0 + hp)
+    be = 0.5 * (h0 - hp)
+    ga = hq - al
+    rho = math.sqrt(be * be + ga * ga)
+    if rho <= 1e-14 or al + rho <= 1.0 + 1e-13:
+        return np.inf
+    phi = math.atan2(ga, be)
+    x = (1.0 - al) / rho
+    if x <= -1.0:
+        return np.inf
+    dth = math.acos(min(1.0, x))
+    # upward crossings at ws = phi - dth (mod 2π): there h' = -ρ w sin(ws - phi) > 0
+    th = phi - dth
+    th = th - 2.0 * math.pi * math.floor(th / (2.0 * math.pi))
+    if th <= 1e-12:
+        th += 2.0 * math.pi
+    s = th / w
+    return s if s <= smax else np.inf
+
+
+@njit(cache=True)
+def extremal(R0, p0, V, W, RATE, AX, CEN, mu, free, Tmax, ew, et):  # pragma: no cover
+    """The normal extremal of multiplier ``mu`` (scaled so that ``H = 1``) from the start,
+    integrated exactly up to time ``Tmax``: at each switch the control whose ``H`` rises
+    through 1 first takes over. Returns the segment count (``ew``, ``et``: words and
+    durations; at most ``MAXN`` segments), 0 if no control has ``H = 1`` at the start."""
+    m = V.shape[0]
+    xi = np.empty(6)
+    pe = np.zeros(3)
+    R = R0.copy()
+    p = p0.copy()
+    c = -1
+    best = -np.inf
+    for u in range(m):
+        h = _hvalue(u, R, p, V, W, mu, free, pe, xi)
+        if h > best:
+            best = h
+            c = u
+    if abs(best - 1.0) > 1e-9:
+        return 0
+    Rr = np.empty((3, 3))
+    pr = np.empty(3)
+    Rn = np.empty((3, 3))
+    pn = np.empty(3)
+    n = 0
+    T = 0.0
+    while n < MAXN and T < Tmax:
+        smin = Tmax - T
+        nxt = -1
+        for u in range(m):
+            if u == c:
+                continue
+            s = _first_crossing(c, u, R, p, V, W, RATE, AX, CEN, mu, free, pe, smin)
+            if s < smin:
+                smin = s
+                nxt = u
+        ew[n] = c
+        et[n] = smin
+        n += 1
+        T += smin
+        _relative(c, smin, V, RATE, AX, CEN, Rr, pr)
+        _step(R, p, Rr, pr, Rn, pn)
+        R[:, :] = Rn
+        p[:] = pn
+        if nxt < 0:
+            break
+        c = nxt
+    return n
+
+
+@njit(cache=True)
+def _pose_error(R, p, free):  # pragma: no cover - compiled
+    """Squared distance of a pose from the goal (the identity): ``|p|² + |log R|²``."""
+    e = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+    if free:
+        return e
+    r = np.empty(3)
+    _log_so3(R, r)
+    return e + r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+
+
+@njit(cache=True)
+def sample_stage(R0, p0, V, W, RATE, AX, CEN, free, nsamp, nseeds, Tmax, seed,
+                 keep_len, keep_n, keep_w, keep_t, keep_mu, counts):  # pragma: no cover  # fmt: skip
+    """Multipliers sampled on the unit sphere of R⁶ (R³ with a free orientation), each
+    extremal integrated exactly to ``Tmax`` and its closest approach to the goal recorded
+    (24 samples per segment); the ``nseeds`` closest approaches start Newton on their
+    word's Lagrange system, from the extremal's own durations and multiplier."""
+    q = 3 if free else 6
+    m = V.shape[0]
+    state = np.array([seed + np.uint64(7)], np.uint64)
+    ew = np.zeros(MAXN, np.int64)
+    et = np.zeros(MAXN)
+    sd_err = np.full(nseeds, np.inf)
+    sd_n = np.zeros(nseeds, np.int64)
+    sd_w = np.zeros((nseeds, MAXN), np.int64)
+    sd_t = np.zeros((nseeds, MAXN))
+    sd_mu = np.zeros((nseeds, 6))
+    mu = np.zeros(6)
+    xi = np.empty(6)
+    pe = np.zeros(3)
+    Rr = np.empty((3, 3))
+    pr = np.empty(3)
+    Rn = np.empty((3, 3))
+    pn = np.empty(3)
+    R = np.empty((3, 3))
+    p = np.empty(3)
+    for _k in range(nsamp):
+        # a Gaussian direction (Box–Muller) is uniform on the sphere
+        nrm = 0.0
+        for a in range(6):
+            mu[a] = 0.0
+        for a in range(q):
+            u1 = max(_uniform(state), 1e-300)
+            u2 = _uniform(state)
+            mu[a] = math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+            nrm += mu[a] * mu[a]
+        hmax = -np.inf
+        for u in range(m):
+            hmax = max(hmax, _hvalue(u, R0, p0, V, W, mu, free, pe, xi))
+        if hmax <= 1e-9:
+            continue
+        for a in range(q):
+            mu[a] /= hmax
+        n = extremal(R0, p0, V, W, RATE, AX, CEN, mu, free, Tmax, ew, et)
+        if n == 0:
+            continue
+        counts[3] += 1
+        R[:, :] = R0
+        p[:] = p0
+        best = np.inf
+        bi = -1
+        btau = 0.0
+        for i in range(n):
+            for s_ in range(1, NSAMP + 1):
+                tau = et[i] * s_ / NSAMP
+                _relative(ew[i], tau, V, RATE, AX, CEN, Rr, pr)
+                _step(R, p, Rr, pr, Rn, pn)
+                err = _pose_error(Rn, pn, free)
+                if err < best:
+                    best = err
+                    bi = i
+                    btau = tau
+            _relative(ew[i], et[i], V, RATE, AX, CEN, Rr, pr)
+            _step(R, p, Rr, pr, Rn, pn)
+            R[:, :] = Rn
+            p[:] = pn
+        if bi < 0 or best >= sd_err[nseeds - 1]:
+            continue
+        pos = nseeds - 1
+        while pos > 0 and sd_err[pos - 1] > best:
+            sd_err[pos] = sd_err[pos - 1]
+            sd_n[pos] = sd_n[pos - 1]
+            sd_w[pos] = sd_w[pos - 1]
+            sd_t[pos] = sd_t[pos - 1]
+            sd_mu[pos] = sd_mu[pos - 1]
+            pos -= 1
+        sd_err[pos] = best
+        sd_n[pos] = bi + 1
+        sd_w[pos] = ew
+        sd_t[pos] = et
+        sd_t[pos, bi] = btau
+        sd_mu[pos] = mu
+    word = np.zeros(MAXN, np.int64)
+    t = np.zeros(MAXN)
+    for k in range(nseeds):
+        if sd_err[k] == np.inf:
+            break
+        n = sd_n[k]
+        word[:] = sd_w[k]
+        t[:] = sd_t[k]
+        mu[:] = sd_mu[k]
+        g = lagrange(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free, 40)
+        if not g < 1e-9:
+            f = reach(word, n, t[:n], R0, p0, V, W, RATE, AX, CEN, free, 60)
+            if f > 1e-6:
+                continue
+            for a in range(6):
+                mu[a] = 0.0
+            g = lagrange(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free, 40)
+            if not g < 1e-9:
+                continue
+        counts[1] += 1
+        _period_reduce(word, n, t, RATE)
+        nn = _compact(word, n, t, 1e-13)
+        L = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
+        if L < np.inf:
+            _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, nn, t, mu)
+
+
+@njit(cache=True)
+def insert_stage(R0, p0, V, W, RATE, AX, CEN, free, keep_len, keep_n, keep_w, keep_t, keep_mu,
+                 counts):  # pragma: no cover  # fmt: skip
+    """Lengthen the ``INSERT_FROM`` shortest candidates where the maximum condition fails:
+    the control with the largest ``H_u - 1`` is inserted where it peaks (three trial
+    durations) and the longer word solved again, while that shortens the path."""
+    word = np.zeros(MAXN, np.int64)
+    t = np.zeros(MAXN)
+    mu = np.zeros(6)
+    out = np.zeros(3)
+    w2 = np.zeros(MAXN, np.int64)
+    t2 = np.zeros(MAXN)
+    mu2 = np.zeros(6)
+    first_len = keep_len.copy()
+    first_n = keep_n.copy()
+    first_w = keep_w.copy()
+    first_t = keep_t.copy()
+    first_mu = keep_mu.copy()
+    for c in range(INSERT_FROM):
+        if first_len[c] == np.inf:
+            break
+        n = first_n[c]
+        word[:] = first_w[c]
+        t[:] = first_t[c]
+        mu[:] = first_mu[c]
+        L = first_len[c]
+        for _rounds in range(12):
+            v = violation(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, out)
+            if v <= TOL_INSERT or n + 2 > MAXN:
+                break
+            i = int(out[0])
+            tau = out[1]
+            u = int(out[2])
+            better = False
+            nn = 0
+            L2 = np.inf
+            for eps in (1e-3, 3e-2, 1e-1):
+                nn, L2 = _inserted(word, n, t, i, tau, u, eps * (1.0 + L), w2, t2, mu2,
+                                   R0, p0, V, W, RATE, AX, CEN, free)  # fmt: skip
+                counts[2] += 1
+                if L2 < L - 1e-12 * (1.0 + L):
+                    better = True
+                    break
+            if not better:
+                # the peak sits on a sliver or a segment the word cannot lengthen: try
+                # the violating control in that segment's place
+                for j in range(n):
+                    w2[j] = word[j]
+                    t2[j] = t[j]
+                w2[i] = u
+                nn = _compact(w2, n, t2, 0.0)
+                L2 = solve_word(w2, nn, t2[:nn], mu2, R0, p0, V, W, RATE, AX, CEN, free)
+                counts[2] += 1
+                better = L2 < L - 1e-12 * (1.0 + L)
+            if not better:
+                break
+            n = nn
+            L = L2
+            word[:] = w2
+            t[:] = t2
+            mu[:] = mu2
+            _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, n, t, mu)
+
+
+@njit(cache=True)
+def refine(R0, p0, V, W, RATE, AX, CEN, free, seed_n, seed_w, seed_t):  # pragma: no cover
+    """Solve the given seed words from their durations, then :func:`insert_stage`; returns
+    the keep list as :func:`search` does (with zero counters but the insertions)."""
+    keep_len = np.full(KEEP, np.inf)
+    keep_n = np.zeros(KEEP, np.int64)
+    keep_w = np.full((KEEP, MAXN), -1, np.int64)
+    keep_t = np.zeros((KEEP, MAXN))
+    keep_mu = np.zeros((KEEP, 6))
+    counts = np.zeros(4, np.int64)
+    word = np.zeros(MAXN, np.int64)
+    t = np.zeros(MAXN)
+    mu = np.zeros(6)
+    for k in range(seed_n.shape[0]):
+        n = seed_n[k]
+        word[:] = seed_w[k]
+        t[:] = seed_t[k]
+        L = solve_word(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free)
+        if L < np.inf:
+            counts[1] += 1
+            _period_reduce(word, n, t, RATE)
+            nn = _compact(word, n, t, 1e-13)
+            L2 = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
+            if L2 < np.inf:
+                _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L2, word, nn, t, mu)
+    insert_stage(R0, p0, V, W, RATE, AX, CEN, free, keep_len, keep_n, keep_w, keep_t, keep_mu,
+                 counts)  # fmt: skip
+    return keep_len, keep_n, keep_w, keep_t, keep_mu, counts
+
+
+@njit(cache=True)
 def search(
-    R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, seed
+    R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, seed, nsamp, nseeds
 ):  # pragma: no cover
     """All words of up to ``nmax`` segments (no control twice in a row, no control next to
     its reverse ``OPP``), ``starts`` seeds each (4 for words longer than ``dof``, the
     dimension of the reachable set: their solutions form families that Levenberg–Marquardt
     lands on from anywhere, and the Lagrange step then slides along them), then insertion
-    where the maximum condition fails on the best candidates. Returns the keep list ``(len, n, word, t, mu)`` sorted by length and counters
-    ``(words tried, words solved, insertions)``."""
+    where the maximum condition fails on the best candidates; with ``nsamp > 0`` the
+    extremals of ``nsamp`` sampled multipliers seed the Lagrange system too
+    (:func:`sample_stage`, up to the shortest time found so far). Returns the keep list
+    ``(len, n, word, t, mu)`` sorted by length and counters ``(words tried, words
+    solved, insertions, extremals integrated)``."""
     m = V.shape[0]
     keep_len = np.full(KEEP, np.inf)
     keep_n = np.zeros(KEEP, np.int64)
@@ -697,7 +1032,7 @@ def search(
     t = np.zeros(MAXN)
     mu = np.zeros(6)
     state = np.array([seed], np.uint64)
-    counts = np.zeros(3, np.int64)
+    counts = np.zeros(4, np.int64)
     perm = np.zeros((MAXN, max(starts, 1)), np.int64)
     for n in range(1, nmax + 1):
         idx = np.zeros(n, np.int64)
@@ -748,47 +1083,24 @@ def search(
                 j -= 1
             if j < 0:
                 done = True
-    # insertion where the maximum condition fails
-    out = np.zeros(3)
-    w2 = np.zeros(MAXN, np.int64)
-    t2 = np.zeros(MAXN)
-    mu2 = np.zeros(6)
-    first_len = keep_len.copy()
-    first_n = keep_n.copy()
-    first_w = keep_w.copy()
-    first_t = keep_t.copy()
-    first_mu = keep_mu.copy()
-    for c in range(INSERT_FROM):
-        if first_len[c] == np.inf:
-            break
-        n = first_n[c]
-        word[:] = first_w[c]
-        t[:] = first_t[c]
-        mu[:] = first_mu[c]
-        L = first_len[c]
-        for _rounds in range(12):
-            v = violation(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, out)
-            if v <= TOL_INSERT or n + 2 > MAXN:
-                break
-            i = int(out[0])
-            tau = out[1]
-            u = int(out[2])
-            better = False
-            nn = 0
-            L2 = np.inf
-            for eps in (1e-3, 3e-2, 1e-1):
-                nn, L2 = _inserted(word, n, t, i, tau, u, eps * (1.0 + L), w2, t2, mu2,
-                                   R0, p0, V, W, RATE, AX, CEN, free)  # fmt: skip
-                counts[2] += 1
-                if L2 < L - 1e-12 * (1.0 + L):
-                    better = True
-                    break
-            if not better:
-                break
-            n = nn
-            L = L2
-            word[:] = w2
-            t[:] = t2
-            mu[:] = mu2
-            _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, n, t, mu)
+    if nsamp > 0:
+        # the time bound of the extremals: the best time so far, else a multiple of the
+        # lower bound max(distance / fastest speed, angle / fastest rate), growing
+        vmax = 0.0
+        wmax = 0.0
+        for u in range(m):
+            vmax = max(vmax, math.sqrt(V[u, 0] ** 2 + V[u, 1] ** 2 + V[u, 2] ** 2))
+            wmax = max(wmax, RATE[u])
+        r = np.empty(3)
+        ang = 0.0 if free else _log_so3(R0, r)
+        dist = math.sqrt(p0[0] ** 2 + p0[1] ** 2 + p0[2] ** 2)
+        lb = max(dist / vmax if vmax > 0 else 0.0, ang / wmax if wmax > 0 else 0.0)
+        lb = max(lb, 1e-3 * tscale)
+        for rnd in range(3):
+            Tmax = keep_len[0] if keep_len[0] < np.inf else (1.3 + rnd) * lb
+            sample_stage(R0, p0, V, W, RATE, AX, CEN, free, nsamp // 3, nseeds, Tmax,
+                         seed + np.uint64(rnd), keep_len, keep_n, keep_w, keep_t, keep_mu,
+                         counts)  # fmt: skip
+    insert_stage(R0, p0, V, W, RATE, AX, CEN, free, keep_len, keep_n, keep_w, keep_t, keep_mu,
+                 counts)  # fmt: skip
     return keep_len, keep_n, keep_w, keep_t, keep_mu, counts
