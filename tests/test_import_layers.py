@@ -14,11 +14,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "src" / "ksynth"
 
 #: Lower-layer conveniences that reach up, lazily: ``Path.certificate()`` (models → the
-#: certificate), ``SynthesisMap.plot()`` and ``.to_html()`` (synthesis → faces).
+#: certificate), ``SynthesisMap.plot()``, ``.to_html()`` and ``SpatialSlice.plot()``
+#: (synthesis → faces).
 ALLOWED_UP = {
     ("ksynth.path", "ksynth.pmp"),
     ("ksynth.synthesis.map", "ksynth.synthesis.plotting"),
     ("ksynth.synthesis.map", "ksynth.view"),
+    ("ksynth.synthesis.spatial", "ksynth.synthesis.plotting"),
 }
 
 BOTTOM = {"geometry", "errors", "_validate", "tolerances", "_compile_notice", "_numba_cache"}

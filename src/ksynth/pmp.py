@@ -921,7 +921,8 @@ def _minimize(
     for _ in range(max_iter):
         Pg = P @ g
         gpg = float(g @ Pg)
-        if not gpg > 0 or math.sqrt(float(np.trace(P))) <= 1e-15 * radius:
+        tr = float(np.trace(P))  # rounding can make the shrinking ellipsoid indefinite
+        if not gpg > 0 or not tr > 0 or math.sqrt(tr) <= 1e-15 * radius:
             break
         if v - math.sqrt(gpg) > give_up:
             break

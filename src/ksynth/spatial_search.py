@@ -43,7 +43,15 @@ from .errors import (
 )
 from .path import Path
 
-__all__ = ["DEFAULTS", "lie_dimension", "relaxed_pairs", "relaxed_system", "shortest_path_3d"]
+__all__ = [
+    "DEFAULTS",
+    "kernel_arrays",
+    "length_unit",
+    "lie_dimension",
+    "relaxed_pairs",
+    "relaxed_system",
+    "shortest_path_3d",
+]
 
 Array = NDArray[np.float64]
 
@@ -157,7 +165,7 @@ def lie_dimension(system: System, tol: float = 1e-9) -> int:
     return len(basis)
 
 
-def _arrays(system: System, ell: float) -> tuple[Any, ...]:
+def kernel_arrays(system: System, ell: float) -> tuple[Any, ...]:
     """The kernel's control arrays (lengths in units of ``ell``) and reverse indices."""
     tw = np.asarray(system.twists, float)
     V = np.ascontiguousarray(tw[:, :3] / ell)
@@ -296,7 +304,7 @@ def _chatters(names: list[str], pairs: list[tuple[str, str]]) -> bool:
     return False
 
 
-def _length_unit(system: System) -> float:
+def length_unit(system: System) -> float:
     """``ℓ = max |v| / max |ω|`` over the controls (1 without rotations or translations)."""
     tw = system.twists
     v = float(np.linalg.norm(tw[:, :3], axis=1).max())
@@ -440,7 +448,7 @@ def _relaxed_check(
     chattering."""
     relaxed = relaxed_system(system)
     K = _kernels.load("spatial")
-    V, W, rate, ax, cen, opp = _arrays(relaxed, ell)
+    V, W, rate, ax, cen, opp = kernel_arrays(relaxed, ell)
     runs = []
     src, found = system, (lens, ns, words, durs)
     for _round in range(3):  # relax the runs the last round left chattering
@@ -515,8 +523,8 @@ def shortest_path_3d(
         return _translations_only(system, st, np.linalg.inv(rel), free, t0, tol)
     if len(system.controls) == 1:
         return _single_control(system, st, np.linalg.inv(rel), free, t0, tol)
-    ell = _length_unit(system)
-    V, W, rate, ax, cen, opp = _arrays(system, ell)
+    ell = length_unit(system)
+    V, W, rate, ax, cen, opp = kernel_arrays(system, ell)
     dof = lie_dimension(system)
     nmax = opts["max_segments"] or _default_segments(len(tw), opp, dof)
     R0 = np.ascontiguousarray(rel[:3, :3])

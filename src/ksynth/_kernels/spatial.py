@@ -39,6 +39,8 @@ TOL_REACH = 1e-12
 TOL_KKT = 1e-10
 #: A control whose H exceeds 1 by more than this along a candidate is inserted there.
 TOL_INSERT = 1e-7
+#: Segments shorter than this (time) are dropped and the word solved again.
+SLIVER = 1e-9
 #: Candidates (the shortest) that the insertion step lengthens.
 INSERT_FROM = 4
 #: Samples per segment where the maximum condition is checked.
@@ -245,6 +247,8 @@ def _wrap_duration(t, rate):  # pragma: no cover - compiled
     if rate == 0.0:
         return max(0.0, t)
     per = 2.0 * math.pi / rate
+    if -1e-9 * per < t < 0.0:
+        return 0.0  # a sliver that overshot: not a turn the other way round
     if t < 0.0 or t >= per:
         t = t - per * math.floor(t / per)
     return t
@@ -252,11 +256,13 @@ def _wrap_duration(t, rate):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _wrap_rotation(t, rate):  # pragma: no cover - compiled
-    """A rotation's duration modulo its period; a translation's as it is."""
-    if rate == 0.0:
+    """A rotation's duration less its whole turns; a negative duration is kept (a
+    vanishing segment leaves the word: the sign check rejects it, it does not become a
+    turn the other way round)."""
+    if rate == 0.0 or t < 0.0:
         return t
     per = 2.0 * math.pi / rate
-    if t < 0.0 or t >= per:
+    if t >= per:
         t = t - per * math.floor(t / per)
     return t
 
@@ -585,6 +591,19 @@ def _compact(word, n, t, eps):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def tidy(word, n, t, RATE):  # pragma: no cover - compiled
+    """Drop whole turns and slivers and merge equal neighbours until nothing changes (a
+    merge can make a whole turn); returns the new segment count. The end pose moves by at
+    most the slivers."""
+    while True:
+        _period_reduce(word, n, t, RATE)
+        k = _compact(word, n, t, SLIVER)
+        if k == n:
+            return k
+        n = k
+
+
+@njit(cache=True)
 def solve_word(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free):  # pragma: no cover
     """Reach, then minimise on the word; returns the length (inf if it fails)."""
     f = reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, 60)
@@ -628,8 +647,7 @@ def _inserted(
     nn = _compact(w2, k, t2, 0.0)
     L2 = solve_word(w2, nn, t2[:nn], mu2, R0, p0, V, W, RATE, AX, CEN, free)
     if L2 < np.inf:
-        _period_reduce(w2, nn, t2, RATE)
-        nn2 = _compact(w2, nn, t2, 1e-13)
+        nn2 = tidy(w2, nn, t2, RATE)
         L3 = solve_word(w2, nn2, t2[:nn2], mu2, R0, p0, V, W, RATE, AX, CEN, free)
         if L3 < np.inf:
             return nn2, L3
@@ -908,8 +926,7 @@ def sample_stage(R0, p0, V, W, RATE, AX, CEN, free, nsamp, nseeds, Tmax, seed,
             if not g < 1e-9:
                 continue
         counts[1] += 1
-        _period_reduce(word, n, t, RATE)
-        nn = _compact(word, n, t, 1e-13)
+        nn = tidy(word, n, t, RATE)
         L = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
         if L < np.inf:
             _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L, word, nn, t, mu)
@@ -999,8 +1016,7 @@ def refine(R0, p0, V, W, RATE, AX, CEN, free, seed_n, seed_w, seed_t):  # pragma
         L = solve_word(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free)
         if L < np.inf:
             counts[1] += 1
-            _period_reduce(word, n, t, RATE)
-            nn = _compact(word, n, t, 1e-13)
+            nn = tidy(word, n, t, RATE)
             L2 = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
             if L2 < np.inf:
                 _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L2, word, nn, t, mu)
@@ -1064,8 +1080,7 @@ def search(
                     L = solve_word(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free)
                     if L < np.inf:
                         counts[1] += 1
-                        _period_reduce(word, n, t, RATE)
-                        nn = _compact(word, n, t, 1e-13)
+                        nn = tidy(word, n, t, RATE)
                         L2 = 0.0
                         for j in range(nn):
                             L2 += t[j]

@@ -30,6 +30,7 @@ from .map import (
 from .nearby import Boundary, boundary_along, nearby
 from .regions import Region
 from .seed import SeedProcedure, seed_procedure
+from .spatial import SpatialSlice, spatial_synthesis
 
 __all__ = [
     "CONVENTION",
@@ -43,6 +44,7 @@ __all__ = [
     "Region",
     "SeedProcedure",
     "Side",
+    "SpatialSlice",
     "SwitchingCurve",
     "SynthesisMap",
     "SynthesisTooLargeError",
@@ -53,6 +55,7 @@ __all__ = [
     "nearby",
     "open_atlas",
     "seed_procedure",
+    "spatial_synthesis",
     "synthesis",
     "trace_cut",
 ]

@@ -429,7 +429,7 @@ def _grid(
 
 def synthesis(
     system: System,
-    theta: float,
+    theta: float | None = None,
     *,
     extent: Sequence[float] = (-4.0, 4.0, -4.0, 4.0),
     resolution: int | Sequence[int] = 201,
@@ -437,6 +437,9 @@ def synthesis(
     curves: bool = True,
     trace: bool = True,
     max_memory: float = DEFAULT_MAX_MEMORY,
+    plane: str = "xz",
+    orientation: Any = (0.0, 0.0, 0.0),
+    free_orientation: bool = False,
 ) -> SynthesisMap:
     """The control synthesis of ``system`` on the slice of start heading ``theta``.
 
@@ -463,6 +466,12 @@ def synthesis(
     max_memory : float
         Limit (bytes) on the estimated peak memory, checked before anything is allocated
         (:func:`estimate_memory`); default :data:`DEFAULT_MAX_MEMORY` (4 GiB).
+    plane, orientation, free_orientation
+        Spatial systems only (no ``theta``): the plane of start positions through the goal,
+        the start orientation and whether only the goal position counts; the result is a
+        :class:`ksynth.synthesis.spatial.SpatialSlice` computed by
+        :func:`ksynth.synthesis.spatial.spatial_synthesis` (continuation and verifying
+        searches).
 
     Returns
     -------
@@ -488,6 +497,20 @@ def synthesis(
     >>> sorted({c.kind for c in m.curves})
     ['cut', 'degenerate', 'jump']
     """
+    if isinstance(system, System) and system.dim == 3:
+        from .spatial import spatial_synthesis
+
+        if theta is not None:
+            raise DomainError(
+                f"{system.name!r} is spatial: its slice is a plane of start positions "
+                "(plane=, orientation=), not a heading theta"
+            )
+        return spatial_synthesis(  # type: ignore[return-value]
+            system, plane=plane, extent=extent, resolution=resolution,
+            orientation=orientation, free_orientation=free_orientation, progress=progress,
+        )  # fmt: skip
+    if theta is None:
+        raise DomainError("theta (the start heading of the slice) is required for a planar system")
     if not isinstance(system, System) or system.dim != 2:
         raise DimensionMismatchError(
             f"synthesis maps orientation slices of planar systems; got {getattr(system, 'name', system)!r}"

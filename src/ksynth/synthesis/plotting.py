@@ -113,3 +113,36 @@ def plot_map(
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8,
                   frameon=False)  # fmt: skip
     return ax
+
+
+def plot_spatial_slice(s: Any, ax: Any = None) -> Any:
+    """Draw a :class:`~ksynth.synthesis.spatial.SpatialSlice`: cells coloured by word, cells
+    without a minimizer hatched, the goal as a star; returns the Axes."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        ax = plt.figure(figsize=(6.4, 5.6)).add_subplot()
+    used = [k for k in range(len(s.words)) if (s.word == k).any()]
+    cols = palette(max(len(used), 1))
+    lut = np.full(s.word.shape, np.nan)
+    for n, k in enumerate(used):
+        lut[s.word == k] = n
+    dx = (s.x[-1] - s.x[0]) / max(len(s.x) - 1, 1)
+    dy = (s.y[-1] - s.y[0]) / max(len(s.y) - 1, 1)
+    ext = (s.x[0] - dx / 2, s.x[-1] + dx / 2, s.y[0] - dy / 2, s.y[-1] + dy / 2)
+    ax.imshow(lut, origin="lower", extent=ext, cmap=ListedColormap(cols), vmin=-0.5,
+              vmax=len(cols) - 0.5, interpolation="nearest")  # fmt: skip
+    nm = s.status == 2  # STATUS.index("no_minimizer")
+    if nm.any():
+        ax.contourf(s.x, s.y, nm.astype(float), levels=[0.5, 1.5], colors="none",
+                    hatches=["//"])  # fmt: skip
+    ax.plot([0], [0], "k*", ms=10)
+    ax.set_xlabel(f"start {s.plane[0]}")
+    ax.set_ylabel(f"start {s.plane[1]}")
+    handles = [Patch(color=cols[n], label=s.words[k]) for n, k in enumerate(used)]
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title(f"{s.system.name}: starts on the {s.plane} plane")
+    return ax

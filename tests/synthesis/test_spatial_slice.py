@@ -1,0 +1,69 @@
+"""Synthesis of spatial systems on a plane of start positions (``synthesis.spatial``).
+
+Oracles: a planar control set written in 3-D on the ``xy`` plane is the planar problem, so
+every node equals the Dubins closed form; the airplane's pitch controls ``U``, ``D`` and
+``S`` alone are a Dubins car in the ``xz`` plane, so on that plane the airplane is never
+slower than the planar closed form; every node's path reaches the goal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import ksynth
+from ksynth import Control, System, systems
+from ksynth.errors import DomainError
+from ksynth.synthesis import STATUS, spatial_synthesis
+
+
+def _embed(U2: System) -> System:
+    return System(
+        tuple(Control(c.name, (c.twist[0], c.twist[1], 0, 0, 0, c.twist[2])) for c in U2.controls)
+    )
+
+
+@pytest.mark.parametrize("theta", [0.7, -2.0])
+def test_embedded_dubins_slice_is_the_planar_closed_form(theta: float) -> None:
+    U = _embed(systems.dubins())
+    # verify="boundary": the continuation carries the words, full searches only on
+    # lattices and beside changes of word
+    s = spatial_synthesis(U, plane="xy", extent=(-3, 3, -2.5, 2.5), resolution=(17, 15),
+                          orientation=(0, 0, theta), verify="boundary")  # fmt: skip
+    assert s.searches < s.word.size  # the continuation labelled the other nodes itself
+    X, Y = np.meshgrid(s.x, s.y)
+    ref = ksynth.dubins.distance(np.stack([X, Y, np.full_like(X, theta)], -1), (0, 0, 0))
+    assert (s.status == STATUS.index("ok")).all()
+    np.testing.assert_allclose(s.length, ref, rtol=1e-8, atol=1e-10)
+    for j, i in [(0, 0), (7, 8), (14, 16)]:
+        p = s.path(j, i)
+        assert np.abs(p.end() - np.eye(4)).max() < 1e-9
+        assert p.length == pytest.approx(ref[j, i], rel=1e-8)
+
+
+def test_airplane_pitch_plane_is_never_slower_than_planar_dubins() -> None:
+    s = ksynth.synthesis(systems.airplane(), plane="xz", extent=(-2.5, 2.5, -2.5, 2.5),
+                         resolution=3)  # fmt: skip
+    X, Z = np.meshgrid(s.x, s.y)
+    planar = ksynth.dubins.distance(np.stack([X, Z, np.zeros_like(X)], -1), (0, 0, 0))
+    solved = np.isfinite(s.infimum)
+    assert solved.all()
+    assert (s.infimum <= planar * (1 + 1e-9) + 1e-12).all()
+    assert (s.infimum >= np.hypot(X, Z) * (1 - 1e-12)).all()
+    for j in range(len(s.y)):
+        for i in range(len(s.x)):
+            assert np.abs(s.path(j, i).end() - np.eye(4)).max() < 1e-9
+
+
+def test_spatial_slice_bad_input() -> None:
+    U = systems.airplane()
+    with pytest.raises(DomainError, match="plane"):
+        ksynth.synthesis(U, plane="xw")
+    with pytest.raises(DomainError, match="theta"):
+        ksynth.synthesis(U, 0.5)
+    with pytest.raises(DomainError, match="theta"):
+        ksynth.synthesis(systems.dubins())
+    with pytest.raises(DomainError, match="resolution"):
+        ksynth.synthesis(U, resolution=1)
+    with pytest.raises(DomainError, match="verify"):
+        spatial_synthesis(U, verify="some")
