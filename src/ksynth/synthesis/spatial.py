@@ -231,7 +231,39 @@ def spatial_synthesis(
         p[b] = y[j] / ell
         return np.ascontiguousarray(R), p
 
+    def simplest(
+        j: int, i: int, w: NDArray[np.int64], n: int, t: Array, mu: Array
+    ) -> tuple[NDArray[np.int64], int, Array, Array]:
+        """The word with its short segments dropped wherever the shorter word ties (to
+        1e-10) and still passes the maximum condition: one label for one path (a planar
+        set in 3-D has families of tied longer words)."""
+        R0, p0 = start_of(j, i)
+        L = float(t[:n].sum())
+        changed = True
+        while changed and n > 1:
+            changed = False
+            for d in sorted(range(n), key=lambda k_: float(t[k_])):
+                if t[d] > 0.05 * L:
+                    break
+                keep_ = [k_ for k_ in range(n) if k_ != d]
+                wv = np.zeros_like(w)
+                tv = np.zeros_like(t)
+                wv[: n - 1] = w[keep_]
+                tv[: n - 1] = t[keep_]
+                nv = K.tidy(wv, n - 1, tv, rate)
+                mv = mu.copy()
+                g = K.lagrange(wv, nv, tv[:nv], mv, R0, p0, V, W, rate, ax, cen, free, 30)
+                if not g < 1e-9 or float(tv[:nv].sum()) > L * (1 + 1e-10) + 1e-15:
+                    continue
+                if K.violation(wv, nv, tv, mv, R0, p0, V, W, rate, ax, cen, free, out) > 1e-7:
+                    continue
+                w, n, t, mu = wv, nv, tv, mv
+                changed = True
+                break
+        return w, n, t, mu
+
     def record(j: int, i: int, w: NDArray[np.int64], n: int, t: Array, mu: Array) -> None:
+        w, n, t, mu = simplest(j, i, w, n, t, mu)
         w2, t2, mu2 = w.copy(), t.copy(), mu.copy()
         n2 = K.tidy(w2, n, t2, rate)  # no slivers, no whole turns: a clean label
         if n2 != n:
