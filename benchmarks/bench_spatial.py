@@ -42,6 +42,7 @@ import numpy as np
 
 import ksynth
 from ksynth import Control, Path, System, dubins, reeds_shepp, se3, systems
+from ksynth.errors import NoMinimizerError
 
 sys.path.insert(0, str(FsPath(__file__).resolve().parents[1] / "tests"))
 try:
@@ -159,6 +160,8 @@ def planar_family(name: str, n: int, seed: int) -> dict:
         "longer": out["longer"],
         "shorter": out["shorter"],
         "cert ok": out["cert ok"],
+        "no minimizer": out["no minimizer"],
+        "relaxed certified": out["relaxed certified"],
         "slivers": out["slivers"],
         "3d med": m3,
         "3d p99": p3_,
@@ -205,6 +208,13 @@ def airplane(n: int, seed: int) -> dict:
             t0 = time.perf_counter()
             p = ksynth.shortest_path(ap, np.eye(4), f.end())
             times.append(time.perf_counter() - t0)
+        except NoMinimizerError as exc:  # chattering: a relaxed path beat every real one
+            times.append(time.perf_counter() - t0)
+            out["no minimizer"] += 1
+            out["relaxed certified"] += bool(exc.certified)  # type: ignore[attr-defined]
+            if exc.infimum > f.length * (1.0 + 1e-9) + 1e-12:  # type: ignore[attr-defined]
+                out["longer"] += 1
+            continue
         except Exception as exc:  # counted and printed
             _note_error(errors, exc, f"airplane, flown word {f.word}")
             continue
@@ -227,6 +237,8 @@ def airplane(n: int, seed: int) -> dict:
         "solved": len(times),
         "errors": sum(errors.values()),
         "cert ok": out["cert ok"],
+        "no minimizer": out["no minimizer"],
+        "relaxed certified": out["relaxed certified"],
         "slivers": out["slivers"],
         "margin": float(np.median(margins)) if margins else float("nan"),
         "longer": out["longer"],
@@ -280,7 +292,8 @@ def main(argv: list[str] | None = None) -> int:
         print("-" * len(head))
         seg = r["segments"]
         seg_s = f"{seg[0]}/{seg[1]:g}/{seg[2]}" if seg else "-"
-        print(f"{r['solved']:>3}/{r['n']:<3} {r['errors']:>4} {r['cert ok']:>4}/{r['solved']:<3} "
+        paths = r["solved"] - r["no minimizer"]
+        print(f"{r['solved']:>3}/{r['n']:<3} {r['errors']:>4} {r['cert ok']:>4}/{paths:<3} "
               f"{r['margin']:8.2g} {r['longer']:>7} {r['shorter']:>8} {r['slivers']:>5} "
               f"{r['med']:8.0f} {r['p99']:8.0f}  {seg_s}")  # fmt: skip
         print("(margin: median maximum-condition violation of the failed certificates; "
@@ -288,6 +301,9 @@ def main(argv: list[str] | None = None) -> int:
               f"a segment shorter than {SLIVER:g}; segments: min/median/max\nsegments of at "
               f"least {SLIVER:g}; {r['redrawn']} flights redrawn for ending beyond 5 radii; "
               f"first call {r['first']:.2f} s)")  # fmt: skip
+        print(f"  of the solved: {r['no minimizer']} NoMinimizerError (a relaxed path, chattering, "
+              f"shorter than every path found; {r['relaxed certified']} of them certified), "
+              f"{paths} paths")  # fmt: skip
     return 0
 
 

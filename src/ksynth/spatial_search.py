@@ -554,7 +554,9 @@ def shortest_path_3d(
                 "set of motions: the goal may be off the start's orbit)"
             )
         )
-    c = found[0]
+    # among ties (1e-10 relative) the fewest segments: a tied longer word only adds slivers
+    tied = [k for k in found if lens[k] <= lens[found[0]] * (1 + 1e-10) + 1e-15]
+    c = min(tied, key=lambda k: (int(ns[k]), float(lens[k])))
     pairs = relaxed_pairs(system)
     if pairs:
         _relaxed_check(system, st, R0, p0, ell, free, lens, ns, words, durs, float(lens[c]),

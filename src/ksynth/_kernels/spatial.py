@@ -41,6 +41,9 @@ TOL_KKT = 1e-10
 TOL_INSERT = 1e-7
 #: Segments shorter than this (time) are dropped and the word solved again.
 SLIVER = 1e-9
+#: An insertion is kept only if it shortens the path by more than this (relative): gains at
+#: rounding level would only add slivers.
+INSERT_GAIN = 1e-10
 #: Candidates (the shortest) that the insertion step lengthens.
 INSERT_FROM = 4
 #: Samples per segment where the maximum condition is checked.
@@ -972,7 +975,7 @@ def insert_stage(R0, p0, V, W, RATE, AX, CEN, free, keep_len, keep_n, keep_w, ke
                 nn, L2 = _inserted(word, n, t, i, tau, u, eps * (1.0 + L), w2, t2, mu2,
                                    R0, p0, V, W, RATE, AX, CEN, free)  # fmt: skip
                 counts[2] += 1
-                if L2 < L - 1e-12 * (1.0 + L):
+                if L2 < L - INSERT_GAIN * (1.0 + L):
                     better = True
                     break
             if not better:
@@ -985,7 +988,7 @@ def insert_stage(R0, p0, V, W, RATE, AX, CEN, free, keep_len, keep_n, keep_w, ke
                 nn = _compact(w2, n, t2, 0.0)
                 L2 = solve_word(w2, nn, t2[:nn], mu2, R0, p0, V, W, RATE, AX, CEN, free)
                 counts[2] += 1
-                better = L2 < L - 1e-12 * (1.0 + L)
+                better = L2 < L - INSERT_GAIN * (1.0 + L)
             if not better:
                 break
             n = nn
