@@ -190,6 +190,9 @@ def _cmd_synthesis(args: argparse.Namespace) -> int:
     _writable(args.data, "--data", store=str(args.data).endswith(".zarr"))
     system = _system(args.system, args.radius)
     t0 = time.perf_counter()
+    if system.dim == 3:
+        return _spatial_slice(system, args, t0)
+    args.resolution = 401 if args.resolution_given is None else args.resolution_given
     progress = _progress_bar() if args.resolution >= 401 and sys.stderr.isatty() else None
     m = synthesis(
         system, args.theta, extent=args.extent, resolution=args.resolution, progress=progress
@@ -215,6 +218,38 @@ def _cmd_synthesis(args: argparse.Namespace) -> int:
         else:
             m.to_netcdf(args.data)
         print(f"wrote {args.data}")
+    return 0
+
+
+def _spatial_slice(system: Any, args: argparse.Namespace, t0: float) -> int:
+    """``ksynth synthesis`` of a spatial system: a plane of start positions."""
+    import time
+
+    from .errors import DomainError
+    from .synthesis import STATUS
+    from .synthesis.spatial import spatial_synthesis
+
+    if args.data:
+        raise DomainError("--data is not available for spatial slices yet; use --out")
+    res = 41 if args.resolution_given is None else args.resolution_given
+    s = spatial_synthesis(system, plane=args.plane, extent=args.extent, resolution=res,
+                          orientation=args.orientation, free_orientation=args.free_orientation,
+                          verify=args.verify)  # fmt: skip
+    print(f"{system.name}: starts on the {s.plane} plane, {len(s.x)} x {len(s.y)} nodes, "
+          f"{s.searches} full searches, computed in {time.perf_counter() - t0:.2f} s")  # fmt: skip
+    for name in STATUS:
+        k = int((s.status == STATUS.index(name)).sum())
+        if k:
+            print(f"  {name:<13} {k} nodes")
+    for w, mask in sorted(s.labels().items(), key=lambda kv: -int(kv[1].sum())):
+        print(f"  word {w or '(empty)':<28} {int(mask.sum())} nodes")
+    if args.out:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        ax = s.plot()
+        ax.figure.savefig(args.out, dpi=110, bbox_inches="tight")
+        print(f"wrote {args.out}")
     return 0
 
 
@@ -521,16 +556,28 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _sub(sub, "synthesis", "the control synthesis on a θ slice (goal at the origin)",
              "ksynth synthesis dubins --theta 0 --out map.png",
-             "ksynth synthesis reeds-shepp --theta 1 --resolution 201 --data map.zarr")  # fmt: skip
+             "ksynth synthesis reeds-shepp --theta 1 --resolution 201 --data map.zarr",
+             "ksynth synthesis airplane --plane xz --extent -2 2 -2 2 --resolution 5 --out air.png")  # fmt: skip
     p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
     p.add_argument("--theta", type=float, default=0.0, help="start heading of the slice (rad)")
     p.add_argument("--extent", nargs=4, type=float, default=[-4.0, 4.0, -4.0, 4.0],
                    metavar=("XMIN", "XMAX", "YMIN", "YMAX"),
                    help="the window of start positions (default -4 4 -4 4)")  # fmt: skip
-    p.add_argument("--resolution", type=int, default=401, help="grid nodes per axis")
+    p.add_argument("--resolution", type=int, default=None, dest="resolution_given",
+                   help="grid nodes per axis (default 401; 41 for a spatial system)")  # fmt: skip
     p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument("--out", metavar="PNG", help="draw the map")
     p.add_argument("--data", metavar="FILE", help="write the map (.zarr directory or .nc file)")
+    p.add_argument("--plane", default="xz", choices=["xz", "xy", "yz"],
+                   help="spatial systems: the plane of start positions (default xz)")  # fmt: skip
+    p.add_argument("--orientation", nargs=3, type=float, default=[0.0, 0.0, 0.0],
+                   metavar=("ROLL", "PITCH", "YAW"),
+                   help="spatial systems: the start orientation (default 0 0 0)")  # fmt: skip
+    p.add_argument("--free-orientation", action="store_true",
+                   help="spatial systems: reach the goal position with any orientation")  # fmt: skip
+    p.add_argument("--verify", default="all", choices=["all", "boundary"],
+                   help="spatial systems: full searches at every node (default) or only on "
+                   "lattices and beside changes of word")  # fmt: skip
     p.set_defaults(func=_cmd_synthesis)
 
     p = _sub(sub, "atlas", "the synthesis over many θ slices, on dask, to a resumable zarr store",

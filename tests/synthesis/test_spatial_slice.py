@@ -8,6 +8,8 @@ slower than the planar closed form; every node's path reaches the goal.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -67,3 +69,18 @@ def test_spatial_slice_bad_input() -> None:
         ksynth.synthesis(U, resolution=1)
     with pytest.raises(DomainError, match="verify"):
         spatial_synthesis(U, verify="some")
+
+
+def test_cli_maps_a_spatial_plane(tmp_path: Any, capsys: Any) -> None:
+    import json
+
+    from ksynth.cli import main
+
+    f = tmp_path / "car3d.json"
+    f.write_text(json.dumps(_embed(systems.dubins()).to_dict()))
+    out = tmp_path / "slice.png"
+    rc = main(["synthesis", str(f), "--plane", "xy", "--extent", "-2", "2", "-2", "2",
+               "--resolution", "5", "--orientation", "0", "0", "0.5", "--out", str(out)])  # fmt: skip
+    assert rc == 0 and out.stat().st_size > 0
+    text = capsys.readouterr().out
+    assert "starts on the xy plane, 5 x 5 nodes" in text and "ok            25 nodes" in text
