@@ -24,6 +24,7 @@ from ksynth.errors import (
     DomainError,
     KsynthError,
     NoMinimizerError,
+    SearchFailedError,
     ShapeError,
     UnreachableGoalError,
 )
@@ -334,3 +335,21 @@ def test_cli_checks_the_pose_length(capsys: pytest.CaptureFixture[str]) -> None:
 
     assert main(["path", "airplane", "--start", "0", "0", "0", "--goal", "1", "0", "0"]) == 2
     assert "6 numbers" in capsys.readouterr().err
+
+
+def test_extremal_sampling_gives_valid_paths() -> None:
+    # samples=N (off by default): seeds from N integrated extremals; with words of one
+    # segment only, whatever it returns is a real path to the goal, never below the optimum
+    U = _embed(systems.dubins())
+    rng = np.random.default_rng(10)
+    found = 0
+    for q in _random_goals(rng, 8):
+        try:
+            p = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), max_segments=1, samples=1500)
+        except SearchFailedError:
+            continue
+        found += 1
+        assert np.abs(p.end() - np.eye(4)).max() < 1e-9
+        assert p.length >= ksynth.dubins.distance(q, (0, 0, 0)) * (1 - 1e-9)
+        assert p.meta["extremals"] > 0
+    assert found >= 4

@@ -15,7 +15,7 @@ import pytest
 
 import ksynth
 from ksynth import Control, System, systems
-from ksynth.errors import DomainError
+from ksynth.errors import DimensionMismatchError, DomainError
 from ksynth.synthesis import STATUS, spatial_synthesis
 
 
@@ -61,7 +61,7 @@ def test_spatial_slice_bad_input() -> None:
     U = systems.airplane()
     with pytest.raises(DomainError, match="plane"):
         ksynth.synthesis(U, plane="xw")
-    with pytest.raises(DomainError, match="theta"):
+    with pytest.raises(DimensionMismatchError, match="theta"):
         ksynth.synthesis(U, 0.5)
     with pytest.raises(DomainError, match="theta"):
         ksynth.synthesis(systems.dubins())

@@ -8,7 +8,7 @@ the first time after an install; :mod:`ksynth._compile_notice` says so on stderr
 Modules: ``geometry`` (the exact SE(2) flow), ``dubins`` and ``reeds_shepp`` (closed forms),
 ``pmp`` (the certificate's extremes), ``search`` (the generic search, a subpackage),
 ``continuation`` (Newton on many words at once), ``synthesis`` (multipliers of closed-form
-slices), ``nearby`` (re-planning by continuation).
+slices), ``nearby`` (re-planning by continuation), ``spatial`` (the 3-D search).
 """
 
 from __future__ import annotations

@@ -295,7 +295,11 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
     zn = np.empty(n)
     d = np.empty(n)
     for j in range(n):
-        z[j] = math.sqrt(t[j]) if RATE[word[j]] == 0.0 else t[j]
+        if RATE[word[j]] == 0.0:
+            t[j] = max(t[j], 0.0)
+            z[j] = math.sqrt(t[j])
+        else:
+            z[j] = t[j]
     f = residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs)
     lam = 1e-4
     stall = 0
@@ -893,22 +897,10 @@ def sample_stage(R0, p0, V, W, RATE, AX, CEN, free, nsamp, nseeds, Tmax, seed,
             _step(R, p, Rr, pr, Rn, pn)
             R[:, :] = Rn
             p[:] = pn
-        if bi < 0 or best >= sd_err[nseeds - 1]:
+        if bi < 0:
             continue
-        pos = nseeds - 1
-        while pos > 0 and sd_err[pos - 1] > best:
-            sd_err[pos] = sd_err[pos - 1]
-            sd_n[pos] = sd_n[pos - 1]
-            sd_w[pos] = sd_w[pos - 1]
-            sd_t[pos] = sd_t[pos - 1]
-            sd_mu[pos] = sd_mu[pos - 1]
-            pos -= 1
-        sd_err[pos] = best
-        sd_n[pos] = bi + 1
-        sd_w[pos] = ew
-        sd_t[pos] = et
-        sd_t[pos, bi] = btau
-        sd_mu[pos] = mu
+        et[bi] = btau  # the extremal up to its closest approach
+        _push(sd_err, sd_n, sd_w, sd_t, sd_mu, best, ew, bi + 1, et, mu)
     word = np.zeros(MAXN, np.int64)
     t = np.zeros(MAXN)
     for k in range(nseeds):
@@ -920,6 +912,7 @@ def sample_stage(R0, p0, V, W, RATE, AX, CEN, free, nsamp, nseeds, Tmax, seed,
         mu[:] = sd_mu[k]
         g = lagrange(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free, 40)
         if not g < 1e-9:
+            t[:] = sd_t[k]  # Newton wandered off: reach from the extremal's durations
             f = reach(word, n, t[:n], R0, p0, V, W, RATE, AX, CEN, free, 60)
             if f > 1e-6:
                 continue

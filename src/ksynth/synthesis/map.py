@@ -501,9 +501,9 @@ def synthesis(
         from .spatial import spatial_synthesis
 
         if theta is not None:
-            raise DomainError(
-                f"{system.name!r} is spatial: its slice is a plane of start positions "
-                "(plane=, orientation=), not a heading theta"
+            raise DimensionMismatchError(
+                f"a heading theta slices planar systems; {system.name!r} is spatial: its "
+                "slice is a plane of start positions (plane=, orientation=, no theta)"
             )
         return spatial_synthesis(  # type: ignore[return-value]
             system, plane=plane, extent=extent, resolution=resolution,

@@ -231,6 +231,17 @@ def spatial_synthesis(
         p[b] = y[j] / ell
         return np.ascontiguousarray(R), p
 
+    def without(
+        w: NDArray[np.int64], n: int, t: Array, d: int
+    ) -> tuple[NDArray[np.int64], int, Array]:
+        """The word without segment ``d`` (tidied: neighbours merged, whole turns dropped)."""
+        keep_ = [k_ for k_ in range(n) if k_ != d]
+        wv = np.zeros_like(w)
+        tv = np.zeros_like(t)
+        wv[: n - 1] = w[keep_]
+        tv[: n - 1] = t[keep_]
+        return wv, int(K.tidy(wv, n - 1, tv, rate)), tv
+
     def simplest(
         j: int, i: int, w: NDArray[np.int64], n: int, t: Array, mu: Array
     ) -> tuple[NDArray[np.int64], int, Array, Array]:
@@ -245,12 +256,7 @@ def spatial_synthesis(
             for d in sorted(range(n), key=lambda k_: float(t[k_])):
                 if t[d] > 0.05 * L:
                     break
-                keep_ = [k_ for k_ in range(n) if k_ != d]
-                wv = np.zeros_like(w)
-                tv = np.zeros_like(t)
-                wv[: n - 1] = w[keep_]
-                tv[: n - 1] = t[keep_]
-                nv = K.tidy(wv, n - 1, tv, rate)
+                wv, nv, tv = without(w, n, t, d)
                 mv = mu.copy()
                 g = K.lagrange(wv, nv, tv[:nv], mv, R0, p0, V, W, rate, ax, cen, free, 30)
                 if not g < 1e-9 or float(tv[:nv].sum()) > L * (1 + 1e-10) + 1e-15:
@@ -351,13 +357,7 @@ def spatial_synthesis(
             total = float(t_nb[:n_nb].sum())
             for drop in range(n_nb):
                 if t_nb[drop] < 0.05 * total and n_nb > 1:
-                    keep_ = [k_ for k_ in range(n_nb) if k_ != drop]
-                    wv = np.zeros_like(w_nb)
-                    tv = np.zeros_like(t_nb)
-                    wv[: n_nb - 1] = w_nb[keep_]
-                    tv[: n_nb - 1] = t_nb[keep_]
-                    nv = K.tidy(wv, n_nb - 1, tv, rate)
-                    variants.append((wv, nv, tv))
+                    variants.append(without(w_nb, n_nb, t_nb, drop))
             for w0, n0, t0 in variants:
                 cand = _continued(w0, n0, t0, mu_nb)
                 if cand is None:
