@@ -267,4 +267,4 @@ def test_classify_takes_a_negative_coordinate(capsys):
 def test_warmup_runs_every_step(capsys):
     assert main(["warmup"]) == 0
     out = capsys.readouterr().out
-    assert "generic search" in out and "ready in" in out
+    assert "generic search" in out and "spatial search" in out and "ready in" in out

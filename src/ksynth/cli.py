@@ -345,6 +345,8 @@ def _cmd_warmup(args: argparse.Namespace) -> int:
     from .synthesis import synthesis
 
     dd = systems.differential_drive()
+    air = systems.airplane()
+    air_goal = PathBatch(air, np.eye(4), [[1, 3]], [[0.5, 0.4]]).end()[0]  # L 0.5, U 0.4
     steps = [
         ("closed forms (Dubins)", lambda: dubins.shortest(np.zeros((2, 3)), (1, 2, 3))),
         ("closed forms (Reeds-Shepp)", lambda: reeds_shepp.shortest(np.zeros((2, 3)), (1, 2, 3))),
@@ -354,6 +356,7 @@ def _cmd_warmup(args: argparse.Namespace) -> int:
         ("path batches", lambda: PathBatch(dd, np.zeros(3), [[0, 1]], [[1.0, 2.0]]).end()),
         ("PMP certificate", lambda: pmp.certify(dubins.shortest_path((0, 0, 0), (1, 2, 3)))),
         ("generic search", lambda: shortest_path(dd, (0, 1, 0), (0, 0, 0))),
+        ("spatial search", lambda: shortest_path(air, np.eye(4), air_goal, max_segments=2)),
         ("synthesis (closed form)", lambda: synthesis(systems.dubins(), 0.5, resolution=11)),
         ("synthesis (continuation)", lambda: synthesis(dd, 0.5, resolution=5)),
     ]  # fmt: skip
