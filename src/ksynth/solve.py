@@ -1,4 +1,5 @@
-"""Shortest paths of any planar rigid body with a discrete control set.
+"""Shortest paths of any planar rigid body with a discrete control set (spatial systems are
+handed to :mod:`ksynth.spatial_search`).
 
 :func:`shortest_path` returns a time-optimal :class:`~ksynth.Path` between two poses for a
 :class:`~ksynth.System` whose controls are rotations about body-fixed centres and

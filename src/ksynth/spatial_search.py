@@ -441,6 +441,7 @@ def _relaxed_check(
     best: float,
     opts: Mapping[str, Any],
     tol: float,
+    dof: int,
 ) -> None:
     """Raise :class:`NoMinimizerError` where a path of the relaxed system (seeded by the
     found words with their chattering runs relaxed, and all its words of up to 3 segments)
@@ -460,7 +461,7 @@ def _relaxed_check(
         src, found = relaxed, r[:4]
     runs.append(
         K.search(R0, p0, V, W, rate, ax, cen, opp, free, np.int64(3), np.int64(opts["starts"]),
-                 np.int64(6), float(2 * math.pi / float(rate.max())), np.uint64(opts["seed"]),
+                 np.int64(dof), float(2 * math.pi / float(rate.max())), np.uint64(opts["seed"]),
                  np.int64(0), np.int64(0))
     )  # fmt: skip
     m = len(system.controls)
@@ -560,7 +561,7 @@ def shortest_path_3d(
     pairs = relaxed_pairs(system)
     if pairs:
         _relaxed_check(system, st, R0, p0, ell, free, lens, ns, words, durs, float(lens[c]),
-                       opts, tol)  # fmt: skip
+                       opts, tol, dof)  # fmt: skip
     n = int(ns[c])
     segs = [(system.controls[int(words[c, j])], float(durs[c, j])) for j in range(n)]
     meta = {

@@ -551,17 +551,7 @@ def violation(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, out):  # pragma
             _relative(word[i], tau, V, RATE, AX, CEN, Rr, pr)
             _step(Rs[i], ps[i], Rr, pr, Rn, pn)
             for u in range(m):
-                _spatial(u, Rn, pn, V, W, xi)
-                if free:
-                    h = (
-                        mu[0] * (xi[0] + xi[4] * pe[2] - xi[5] * pe[1])
-                        + mu[1] * (xi[1] + xi[5] * pe[0] - xi[3] * pe[2])
-                        + mu[2] * (xi[2] + xi[3] * pe[1] - xi[4] * pe[0])
-                    )
-                else:
-                    h = 0.0
-                    for a in range(6):
-                        h += mu[a] * xi[a]
+                h = _hvalue(u, Rn, pn, V, W, mu, free, pe, xi)
                 if h - 1.0 > best:
                     best = h - 1.0
                     out[0] = i
