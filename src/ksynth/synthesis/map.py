@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _validate
+from .._kernels import load
 from ..controls import System
 from ..errors import (
     ControlSetError,
@@ -41,6 +42,7 @@ from ..errors import (
     UnreachableGoalError,
 )
 from ..path import Path
+from ..tolerances import MAP_TIE_TOL
 from . import curves as _curves
 from .oracle import ClosedForm, Oracle, multipliers
 from .regions import Region, mask_polygons
@@ -608,30 +610,26 @@ def _closed_form_cells(
     ``segments (ny, nx, K)``, ``tied (ny, nx, W)`` and ``mu (ny, nx, 3)``.
     """
     ny, nx, nw = len(y), len(x), len(closed.words)
+    table = closed.slot_table
     word = np.empty((ny, nx), dtype=np.int16)
     best = np.empty((ny, nx))
     tied = np.empty((ny, nx, nw), dtype=bool)
     mu = np.empty((ny, nx, 3))
-    rep_segs: Array | None = None
+    rep_segs = np.empty((ny, nx, table.shape[1]))
+    cells = load("synthesis").closed_form_cells
     rows = max(1, CHUNK_CELLS // nx)
     for j0 in range(0, ny, rows):
         j1 = min(ny, j0 + rows)
-        xx, yy = np.meshgrid(x, y[j0:j1])
-        st = np.stack([xx, yy, np.full_like(xx, theta)], axis=-1)  # (r, nx, 3)
+        n = (j1 - j0) * nx
+        st = np.empty((j1 - j0, nx, 3))
+        st[..., 0] = x
+        st[..., 1] = y[j0:j1, None]
+        st[..., 2] = theta
         lens, segs = closed.lengths_segments(st)  # (r, nx, W), (r, nx, W, K)
-        if rep_segs is None:
-            rep_segs = np.empty((ny, nx, segs.shape[-1]))
-        best[j0:j1] = lens.min(axis=-1)
-        tm = _curves.tied(lens)
-        tied[j0:j1] = tm
-        w = np.argmax(tm, axis=-1)
-        word[j0:j1] = w
-        rs = np.take_along_axis(segs, w[..., None, None], axis=-2)[..., 0, :]
-        rep_segs[j0:j1] = rs
-        idx, dur = closed.slots(w.reshape(-1), rs.reshape(-1, rs.shape[-1]))
-        m, _ = multipliers(closed.system, st.reshape(-1, 3), idx, dur)
-        mu[j0:j1] = m.reshape((j1 - j0, nx, 3))
-    assert rep_segs is not None  # ny >= 2
+        cells(st.reshape(n, 3), lens.reshape(n, nw), segs.reshape(n, nw, -1), table,
+              closed.system.twists, MAP_TIE_TOL, word[j0:j1].reshape(n), best[j0:j1].reshape(n),
+              rep_segs[j0:j1].reshape(n, -1), tied[j0:j1].reshape(n, nw),
+              mu[j0:j1].reshape(n, 3))  # fmt: skip
     return word, best, rep_segs, tied, mu
 
 

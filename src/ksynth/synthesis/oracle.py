@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from types import ModuleType
 from typing import Protocol
 
@@ -200,6 +201,8 @@ class ClosedForm:
         lens, segs = self.module._all_words_segments(
             self._reference(starts), np.zeros(3), self.radius
         )
+        if self.speed == 1.0:  # x / 1.0 == x: skip two passes over (n, W, K)
+            return np.asarray(lens), np.asarray(segs)
         return np.asarray(lens) / self.speed, np.asarray(segs) / self.speed
 
     def _user(self, letter: str, forward: bool) -> int:
@@ -242,6 +245,18 @@ class ClosedForm:
         wrapped = (letter != "S") & (s > half)
         return np.where(np.isfinite(length) & ~wrapped, s, -1.0)
 
+    @cached_property
+    def slot_table(self) -> NDArray[np.intp]:
+        """Control index ``[word, slot, segment > 0]`` of the user's system, ``(W, K, 2)``
+        (-1 past a word's last letter)."""
+        k = max(len(letters) for letters in self.letters)
+        table = np.full((len(self.words), k, 2), -1, dtype=np.intp)
+        for w, letters in enumerate(self.letters):
+            for j, letter in enumerate(letters):
+                table[w, j, 0] = self._user(letter, False)
+                table[w, j, 1] = self._user(letter, True)
+        return table
+
     def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]:
         """Control indices and durations ``(..., K)`` of words ``word (...)`` with ``segments (..., K)``.
 
@@ -249,11 +264,7 @@ class ClosedForm:
         :class:`~ksynth.PathBatch` and :func:`multipliers`.
         """
         k = segments.shape[-1]
-        table = np.full((len(self.words), k, 2), -1, dtype=np.intp)  # [word, slot, sign]
-        for w, letters in enumerate(self.letters):
-            for j, letter in enumerate(letters):
-                table[w, j, 0] = self._user(letter, False)
-                table[w, j, 1] = self._user(letter, True)
+        table = self.slot_table[:, :k]
         pos = (segments > 0).astype(np.intp)
         idx = table[word[..., None], np.arange(k), pos]
         idx = np.where(segments == 0, -1, idx)
