@@ -3,15 +3,15 @@
 All values are those of references §1.3 (2-D) and §6.4 (3-D). Speeds are 1 unless stated,
 so path length equals time.
 
-==================== ======================================== ==========================
-factory              controls                                 source
-==================== ======================================== ==========================
-:func:`dubins`        ``L``, ``S``, ``R`` (forward only)       Dubins 1957
-:func:`reeds_shepp`   ``L+ S+ R+ L- S- R-``                    Reeds & Shepp 1990
-:func:`differential_drive` ``F``, ``B``, spins ``L``, ``R``     Balkcom & Mason 2002
-:func:`omnidirectional` 2 spins, 6 arcs, 6 axle translations    Balkcom, Kavathekar & Mason 2006
-:func:`airplane`      ``S``, yaw ``L R``, pitch ``U D`` (+roll)  references §6.4
-==================== ======================================== ==========================
+========================== ========================================= ================================
+factory                    controls                                  source
+========================== ========================================= ================================
+:func:`dubins`             ``L``, ``S``, ``R`` (forward only)        Dubins 1957
+:func:`reeds_shepp`        ``L+ S+ R+ L- S- R-``                     Reeds & Shepp 1990
+:func:`differential_drive` ``F``, ``B``, spins ``L``, ``R``          Balkcom & Mason 2002
+:func:`omnidirectional`    2 spins, 6 arcs, 6 axle translations      Balkcom, Kavathekar & Mason 2006
+:func:`airplane`           ``S``, yaw ``L R``, pitch ``U D`` (+roll) references §6.4
+========================== ========================================= ================================
 """
 
 from __future__ import annotations
