@@ -23,7 +23,7 @@ import ksynth  # noqa: E402
 
 project = "ksynth"
 author = "ksynth developers"
-copyright = "ksynth developers"  # noqa: A001 - Sphinx's name
+copyright = "ksynth developers"
 release = ksynth.__version__
 version = release
 

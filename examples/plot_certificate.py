@@ -10,7 +10,9 @@ multipliers of a given path from its segments (the Lagrange conditions) and chec
 maximum condition exactly from the closed-form switching functions.
 
 Below: the Dubins path from ``(1, 1, 0)`` to the origin, and the three Hamiltonians along
-it; the active control's curve runs along ``H = 1``.
+it. The active control's curve runs along ``H = 1`` and every other curve stays below it.
+On the straight segment all three Hamiltonians equal 1: ``S`` is a singular arc, on which
+the maximum condition alone does not pick the control (``L`` and ``R`` tie with it).
 """
 
 import matplotlib.pyplot as plt
@@ -30,10 +32,10 @@ H = pmp.hamiltonian(car, cert.mu, poses)  # (n, 3): one column per control
 
 fig, ax = plt.subplots(figsize=(8, 4.5))
 for j, name in enumerate(car.names):
-    ax.plot(times, H[:, j], label=f"H_{name}")
+    ax.plot(times, H[:, j], label=f"H_{name}", lw=2.5 if j == 0 else 1.5)
 for t in np.cumsum(path.durations)[:-1]:
     ax.axvline(t, color="0.6", lw=0.8, ls=":")
-ax.axhline(1.0, color="k", lw=0.8)
+ax.axhline(1.0, color="0.3", lw=0.8, ls="--", zorder=0)
 ax.set_xlabel("time along the path (turning radii)")
 ax.set_ylabel("Hamiltonian")
 ax.set_title(f"{path.word} from (1, 1, 0): μ = {np.round(cert.mu, 4)}, margin {cert.margin:.1e}")

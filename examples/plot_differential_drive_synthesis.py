@@ -7,7 +7,7 @@ forward ``F``, backward ``B`` and the spins in place ``L`` and ``R`` (Balkcom & 
 2002). ksynth has no closed-form synthesis for it: the map is computed by continuation —
 certified searches seed a few nodes, Newton on each word's Lagrange system carries the
 paths to the neighbouring nodes, and the words are compared at every node. The resolution
-is kept small here (51 × 51 nodes) because continuation costs milliseconds per node.
+is kept small here (61 × 61 nodes) because continuation costs milliseconds per node.
 """
 
 import matplotlib.pyplot as plt
@@ -16,7 +16,7 @@ import ksynth
 from ksynth import systems
 
 dd = systems.differential_drive()
-m = ksynth.synthesis(dd, 0.0, extent=(-3, 3, -3, 3), resolution=51)
+m = ksynth.synthesis(dd, 0.0, extent=(-2.5, 2.5, -2.5, 2.5), resolution=61)
 
 fig, ax = plt.subplots(figsize=(7.5, 7))
 m.plot(ax)
