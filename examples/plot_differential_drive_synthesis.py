@@ -31,10 +31,11 @@ fig.tight_layout()
 print(m.status_counts())
 
 # %%
-# One optimal path, from ``(0, 1, 0)``: spin, drive, spin.
+# One optimal path, from ``(0, 1, 0)``: spin right, drive forward, spin left, back up
+# (RFLB; the reverse segment is dashed).
 
 from ksynth.plot import plot_path  # noqa: E402
 
 q = ksynth.shortest_path(dd, (0.0, 1.0, 0.0), (0.0, 0.0, 0.0))
-ax = plot_path(q, pose_size=0.3)
+ax = plot_path(q, pose_size=0.12)
 ax.set_title(f"{q.word}: length {q.length:.6f}")
