@@ -43,9 +43,8 @@ exclude_patterns = ["_build", "**.ipynb_checkpoints", "auto_examples/*.py"]
 # -- markdown (the user guide pages are the project's own docs/*.md) -----------------------
 myst_enable_extensions = ["dollarmath", "deflist"]
 myst_heading_anchors = 3
-# The guide pages link to repository files outside docs/ (../benchmarks/..., ../src/...) and
-# to each other as plain .md files; myst resolves the latter, the former stay plain links.
-suppress_warnings: list[str] = []
+# The guide pages link to each other as plain .md files; myst resolves those links. No
+# warning is suppressed: the build runs with -W.
 
 # -- API reference ------------------------------------------------------------------------
 autodoc_default_options = {"members": True, "show-inheritance": True}
