@@ -76,3 +76,36 @@ def test_classify_without_a_closed_form():
     g = np.array([1.0, -2.0, 0.4])
     r2 = classify(dd, se2.compose(g, [2.0, 1.0, 0.0]), goal=g)
     assert r2.where == "region" and r2.label == classify(dd, (2.0, 1.0, 0.0)).label
+
+
+def _mirror_names(system, label):
+    from ksynth.synthesis.continuation import mirror_permutation
+
+    perm = mirror_permutation(system)
+    assert perm is not None
+    names = system.names
+    swap = {names[u]: names[int(perm[u])] for u in range(len(names))}
+    swap["∅"] = "∅"  # the empty word of the node at the goal
+    return frozenset("".join(swap[ch] for ch in w) for w in label)
+
+
+@pytest.mark.parametrize("theta", [0.0, np.pi])
+def test_tie_sets_are_mirror_symmetric(theta):
+    # y -> -y (with θ -> -θ, the same slice at 0 and π) swaps L and R: the map's tie set at
+    # (x, y) is the mirror image of the one at (x, -y), at every node (issue: continuation
+    # recorded only the ties it happened to try, 58 of 3 721 nodes broke the symmetry)
+    m = synthesis(dd, theta, extent=(-2.5, 2.5, -2.5, 2.5), resolution=41)
+    ny, nx = m.length.shape
+    bad = [
+        (j, i)
+        for j in range(ny)
+        for i in range(nx)
+        if set(m.label(j, i)) != _mirror_names(dd, m.label(ny - 1 - j, i))
+    ]
+    assert not bad, f"{len(bad)} nodes, e.g. {bad[:3]}"
+    # every tied word is a real optimum there: its length equals the oracle's
+    xx, yy = np.meshgrid(m.x, m.y)
+    for j, i in [(j, i) for j in range(0, ny, 4) for i in range(0, nx, 4)]:
+        assert m.length[j, i] == pytest.approx(
+            bm_time(np.array([xx[j, i], yy[j, i], theta]), np.zeros(3)), rel=1e-9, abs=1e-12
+        )

@@ -68,6 +68,8 @@ class ContinuationStats:
     audited: int = 0
     audit_corrections: int = 0
     relaxation_passes: int = 0
+    tie_candidates: int = 0
+    ties_added: int = 0
     newton_solves: int = 0
     unsolved: int = 0
 
@@ -233,6 +235,8 @@ def continuation_labels(
     why = np.full((ny, nx), -1, dtype=np.int8)
     infimum = np.full((ny, nx), np.nan)
     polisher = _Polisher(system, kmax)
+    # durations and multiplier of each tied word that is not a node's representative
+    tie_seed: dict[tuple[int, int, int], tuple[Array, Array]] = {}
 
     def word_id(w: tuple[int, ...]) -> int:
         if w not in index:
@@ -348,7 +352,13 @@ def continuation_labels(
                 continue
             cands.sort(key=lambda c: c[0])
             top = cands[0][0]
-            tie = {word_id(c[1]) for c in cands if c[0] <= top + MAP_TIE_TOL * (1 + top)}
+            tie = set()
+            for c in cands:
+                if c[0] <= top + MAP_TIE_TOL * (1 + top):
+                    tie.add(word_id(c[1]))
+                    padded = np.zeros(kmax)
+                    padded[: len(c[2])] = c[2]
+                    tie_seed[(j, i, word_id(c[1]))] = (padded, c[3])
             if improve_only and not top < length[j, i] - MAP_TIE_TOL * (1 + top):
                 if word[j, i] >= 0 and abs(top - length[j, i]) <= MAP_TIE_TOL * (1 + top):
                     ties[j][i] |= tie
@@ -412,11 +422,155 @@ def continuation_labels(
         waves()
         relax()
     _check_chattering(system, theta, xx, yy, word, length, full_search, set_node, unset_node)
+    complete_ties = _TieCompletion(system, theta, x, y, goals, polisher)
+    for _ in range(6):  # until no tie is added (a tie found seeds its mirror next pass)
+        if not complete_ties.run(
+            words, word, dur, mu, length, ties, tie_seed, word_id, set_node, stats
+        ):
+            break
     stats.unsolved = int((word < 0).sum())
     solved = word >= 0
     status = np.where(solved, OK, np.where(why < 0, NOT_FOUND, why)).astype(np.int8)
     infimum = np.where(solved, length, infimum)
     return Solved(words, word, dur, mu, length, ties, status, infimum, stats)
+
+
+#: Nodes on each side of a node whose words it compares when completing its tie set.
+TIE_WINDOW = 2
+
+
+def mirror_permutation(system: System) -> NDArray[np.intp] | None:
+    """The controls' permutation under the body-frame mirror ``y -> -y``, if it is one.
+
+    The mirror maps a twist ``(v_x, v_y, ω)`` to ``(v_x, -v_y, -ω)``; when every image is
+    a control of the set (to 1e-12 of the largest twist) the system is mirror-symmetric
+    and ``perm[u]`` is the image of control ``u``. ``None`` otherwise.
+    """
+    tw = system.twists
+    if tw.shape[1] != 3:
+        return None
+    img = tw * np.array([1.0, -1.0, -1.0])
+    tol = 1e-12 * max(1.0, float(np.abs(tw).max()))
+    perm = np.empty(len(tw), dtype=np.intp)
+    for u in range(len(tw)):
+        hit = np.flatnonzero(np.abs(tw - img[u]).max(axis=1) <= tol)
+        if not len(hit):
+            return None
+        perm[u] = hit[0]
+    return perm
+
+
+class _TieCompletion:
+    """Complete every node's tie set from the words around it and their mirror images.
+
+    Continuation records a tie only among the words a node happened to try, so a region
+    where two words truly tie comes out striped, and a mirror-symmetric system's map
+    breaks its own symmetry (issue found on the diff drive at θ = 0: 58 of 3 721 nodes).
+    Each solved node therefore polishes every word held within :data:`TIE_WINDOW` nodes of
+    it, from that node's durations and multiplier, and, where the slice is its own mirror
+    image (a mirror-symmetric system, heading 0 or π, a grid symmetric in y), the mirror
+    images of the words around its mirror node (durations kept, ``(k1, k2, c) -> (k1, -k2,
+    -c)``, :func:`mirror_permutation`). A certified candidate of the node's length (map
+    tie rule) joins its tie set; a strictly shorter one replaces the node's word.
+    """
+
+    def __init__(
+        self, system: System, theta: float, x: Array, y: Array, goals: Array, polisher: _Polisher
+    ):
+        self.goals = goals
+        self.polisher = polisher
+        self.perm: NDArray[np.intp] | None = None
+        perm = mirror_permutation(system)
+        heading = abs(math.remainder(theta, math.pi))  # 0 for θ ∈ {0, π}
+        span = 1.0 + float(np.abs(y).max())
+        if (
+            perm is not None
+            and heading <= 1e-12
+            and np.allclose(y, -y[::-1], rtol=0, atol=1e-12 * span)
+        ):
+            self.perm = perm
+
+    def run(
+        self,
+        words: list[tuple[int, ...]],
+        word: NDArray[np.intp],
+        dur: Array,
+        mu: Array,
+        length: Array,
+        ties: list[list[set[int]]],
+        tie_seed: dict[tuple[int, int, int], tuple[Array, Array]],
+        word_id: Callable[[tuple[int, ...]], int],
+        set_node: Callable[[int, int, tuple[int, ...], Array, Array, set[int]], None],
+        stats: ContinuationStats,
+    ) -> bool:
+        """One pass over the slice; True when a tie was added or a node's word replaced.
+
+        ``tie_seed[(j, i, w)]`` holds the durations and multiplier of tied word ``w`` at
+        node ``(j, i)`` where it is not the representative (filled here as ties are found).
+        """
+        ny, nx = word.shape
+        r = TIE_WINDOW
+        owner: list[tuple[int, int]] = []
+        cw: list[tuple[int, ...]] = []
+        cd: list[Array] = []
+        cm: list[Array] = []
+        flip = np.array([1.0, -1.0, -1.0])
+        for j in range(ny):
+            for i in range(nx):
+                if word[j, i] < 0:
+                    continue
+                have = set(ties[j][i]) | {int(word[j, i])}
+                seen: set[tuple[int, ...]] = {words[w] for w in have}
+                sources = [(jj, ii, False) for jj in range(max(0, j - r), min(ny, j + r + 1))
+                           for ii in range(max(0, i - r), min(nx, i + r + 1))]  # fmt: skip
+                if self.perm is not None:
+                    jm = ny - 1 - j
+                    sources += [(jj, ii, True) for jj in range(max(0, jm - r), min(ny, jm + r + 1))
+                                for ii in range(max(0, i - r), min(nx, i + r + 1))]  # fmt: skip
+                for jj, ii, mirrored in sources:
+                    rep = int(word[jj, ii])
+                    if rep < 0:
+                        continue
+                    for w in [rep, *sorted(ties[jj][ii] - {rep})]:
+                        cand = words[w]
+                        if mirrored:
+                            assert self.perm is not None
+                            cand = tuple(int(self.perm[u]) for u in cand)
+                        if cand in seen:
+                            continue
+                        seed = (dur[jj, ii], mu[jj, ii]) if w == rep else tie_seed.get((jj, ii, w))
+                        if seed is None:
+                            continue
+                        seen.add(cand)
+                        owner.append((j, i))
+                        cw.append(cand)
+                        cd.append(seed[0])
+                        cm.append(seed[1] * flip if mirrored else seed[1])
+        stats.tie_candidates += len(owner)
+        if not owner:
+            return False
+        goals = np.array([self.goals[j, i] for j, i in owner])
+        d, m, ok = self.polisher.run(cw, np.array(cd), np.array(cm), goals)
+        stats.newton_solves += len(owner)
+        changed = False
+        for q in np.flatnonzero(ok).tolist():
+            j, i = owner[q]
+            wr, dr = _reduce(cw[q], d[q, : len(cw[q])])
+            t = float(dr.sum())
+            ref = float(length[j, i])
+            if abs(t - ref) <= MAP_TIE_TOL * (1.0 + ref):
+                wid = word_id(wr)
+                if wid not in ties[j][i]:
+                    ties[j][i].add(wid)
+                    padded = np.zeros(dur.shape[2])
+                    padded[: len(dr)] = dr
+                    tie_seed[(j, i, wid)] = (padded, m[q].copy())
+                    stats.ties_added += 1
+                    changed = True
+            elif t < ref:
+                set_node(j, i, wr, dr, m[q], set())
+                changed = True
+        return changed
 
 
 def _check_chattering(
