@@ -126,7 +126,8 @@ def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
 class _Polisher:
     """Batched Newton + maximum-condition checks through the search kernels."""
 
-    def __init__(self, system: System, kmax: int):
+    def __init__(self, system: System, kmax: int, maxit: int = 40):
+        self.maxit = maxit
         tw = np.ascontiguousarray(system.twists)
         self.tw = tw
         self.rot = tw[:, 2] != 0
@@ -155,7 +156,7 @@ class _Polisher:
         margin = np.empty(p)
         lag = np.empty(p)
         polish_batch(self.tw, self.cb, self.rot, wa, nseg, d, m, np.ascontiguousarray(goals),
-                     40, res, margin, lag)  # fmt: skip
+                     self.maxit, res, margin, lag)  # fmt: skip
         scale = 1.0 + np.abs(goals[:, :2]).max(axis=1)
         ok = (res <= RESIDUAL_TOL * scale) & np.all(d >= 0, axis=1)
         full = nseg >= 3
@@ -327,7 +328,12 @@ def continuation_labels(
             return [], [], np.zeros((0, kmax)), np.zeros((0, 3)), np.zeros((0, 3))
         return owner, cw, np.array(cd), np.array(cm), np.array(cg)
 
-    def solve_nodes(nodes: list[tuple[int, int]], improve_only: bool) -> int:
+    def solve_nodes(
+        nodes: list[tuple[int, int]],
+        improve_only: bool,
+        touched: list[tuple[int, int]] | None = None,
+    ) -> int:
+        """Solve ``nodes`` from their neighbours' words; the changed ones go to ``touched``."""
         owner, cw, cd, cm, cg = candidates(nodes)
         if not owner:
             return 0
@@ -349,6 +355,8 @@ def continuation_labels(
                     if got is not None:
                         set_node(j, i, got[0], got[1], got[2], set())
                         changed += 1
+                        if touched is not None:
+                            touched.append(node)
                 continue
             cands.sort(key=lambda c: c[0])
             top = cands[0][0]
@@ -365,6 +373,8 @@ def continuation_labels(
                 continue
             set_node(j, i, cands[0][1], cands[0][2], cands[0][3], tie)
             changed += 1
+            if touched is not None:
+                touched.append(node)
         return changed
 
     def waves() -> None:
@@ -383,11 +393,20 @@ def continuation_labels(
             report(0.2 + 0.5 * float((word >= 0).mean()), "continuation")
 
     def relax() -> None:
-        every = [(j, i) for j in range(ny) for i in range(nx)]
+        # A node's candidates are its four neighbours' words from their (t, μ): after the
+        # first pass only the neighbours of nodes changed by the last pass can gain one
+        # (the same candidates polish to the same result), so only they are solved again.
+        todo = [(j, i) for j in range(ny) for i in range(nx)]
         for _ in range(50):
             stats.relaxation_passes += 1
-            if not solve_nodes(every, improve_only=True):
+            touched: list[tuple[int, int]] = []
+            if not solve_nodes(todo, improve_only=True, touched=touched):
                 return
+            near = np.zeros((ny, nx), dtype=bool)
+            for j, i in touched:
+                near[max(0, j - 1) : j + 2, i] = True
+                near[j, max(0, i - 1) : i + 2] = True
+            todo = [(int(j), int(i)) for j, i in np.argwhere(near)]
 
     waves()
     relax()
@@ -489,6 +508,7 @@ class _TieCompletion:
             and np.allclose(y, -y[::-1], rtol=0, atol=1e-12 * span)
         ):
             self.perm = perm
+        self.dirty: NDArray[np.bool_] | None = None  # None: every node
 
     def run(
         self,
@@ -507,70 +527,122 @@ class _TieCompletion:
 
         ``tie_seed[(j, i, w)]`` holds the durations and multiplier of tied word ``w`` at
         node ``(j, i)`` where it is not the representative (filled here as ties are found).
+        The first pass visits every node, later ones only the nodes whose window (or whose
+        mirror node's window) holds a node changed by the previous pass. Word sets are
+        bitsets (Python ints) over the word indices.
         """
         ny, nx = word.shape
         r = TIE_WINDOW
+        held = [[0] * nx for _ in range(ny)]
+        for j, i in np.argwhere(word >= 0).tolist():
+            bits = 1 << int(word[j, i])
+            for w in ties[j][i]:
+                bits |= 1 << w
+            held[j][i] = bits
+        rows = [[0] * nx for _ in range(ny)]  # window OR, separable: along x, then y
+        for j in range(ny):
+            hj, rj = held[j], rows[j]
+            for i in range(nx):
+                acc = 0
+                for ii in range(max(0, i - r), min(nx, i + r + 1)):
+                    acc |= hj[ii]
+                rj[i] = acc
+        win = [[0] * nx for _ in range(ny)]
+        for j in range(ny):
+            for i in range(nx):
+                acc = 0
+                for jj in range(max(0, j - r), min(ny, j + r + 1)):
+                    acc |= rows[jj][i]
+                win[j][i] = acc
+        mirror: dict[int, tuple[int, ...]] = {}
+        if self.perm is not None:
+            perm = self.perm.tolist()
+            mirror = {w: tuple(perm[u] for u in words[w]) for w in range(len(words))}
+        ids = {w: k for k, w in enumerate(words)}
+        flip = np.array([1.0, -1.0, -1.0])
         owner: list[tuple[int, int]] = []
         cw: list[tuple[int, ...]] = []
         cd: list[Array] = []
         cm: list[Array] = []
-        flip = np.array([1.0, -1.0, -1.0])
-        for j in range(ny):
-            for i in range(nx):
-                if word[j, i] < 0:
-                    continue
-                have = set(ties[j][i]) | {int(word[j, i])}
-                seen: set[tuple[int, ...]] = {words[w] for w in have}
-                sources = [(jj, ii, False) for jj in range(max(0, j - r), min(ny, j + r + 1))
-                           for ii in range(max(0, i - r), min(nx, i + r + 1))]  # fmt: skip
-                if self.perm is not None:
-                    jm = ny - 1 - j
-                    sources += [(jj, ii, True) for jj in range(max(0, jm - r), min(ny, jm + r + 1))
-                                for ii in range(max(0, i - r), min(nx, i + r + 1))]  # fmt: skip
-                for jj, ii, mirrored in sources:
-                    rep = int(word[jj, ii])
-                    if rep < 0:
+
+        def source(j: int, i: int, w: int) -> tuple[Array, Array] | None:
+            """Durations and multiplier of word ``w`` at the nearest holder around (j, i)."""
+            for jj in range(max(0, j - r), min(ny, j + r + 1)):
+                for ii in range(max(0, i - r), min(nx, i + r + 1)):
+                    if not (held[jj][ii] >> w) & 1:
                         continue
-                    for w in [rep, *sorted(ties[jj][ii] - {rep})]:
-                        cand = words[w]
-                        if mirrored:
-                            assert self.perm is not None
-                            cand = tuple(int(self.perm[u]) for u in cand)
-                        if cand in seen:
-                            continue
-                        seed = (dur[jj, ii], mu[jj, ii]) if w == rep else tie_seed.get((jj, ii, w))
-                        if seed is None:
-                            continue
-                        seen.add(cand)
+                    if int(word[jj, ii]) == w:
+                        return dur[jj, ii], mu[jj, ii]
+                    got = tie_seed.get((jj, ii, w))
+                    if got is not None:
+                        return got
+            return None
+
+        todo = np.argwhere((word >= 0) & self.dirty if self.dirty is not None else word >= 0)
+        for j, i in todo.tolist():
+            have = held[j][i]
+            new = win[j][i] & ~have
+            while new:
+                w = (new & -new).bit_length() - 1
+                new &= new - 1
+                seed = source(j, i, w)
+                if seed is not None:
+                    owner.append((j, i))
+                    cw.append(words[w])
+                    cd.append(seed[0])
+                    cm.append(seed[1])
+            if mirror:
+                jm = ny - 1 - j
+                other = win[jm][i]
+                tried = win[j][i] | have
+                while other:
+                    w = (other & -other).bit_length() - 1
+                    other &= other - 1
+                    image = mirror[w]
+                    k = ids.get(image)
+                    if k is not None and (tried >> k) & 1:
+                        continue
+                    seed = source(jm, i, w)
+                    if seed is not None:
                         owner.append((j, i))
-                        cw.append(cand)
+                        cw.append(image)
                         cd.append(seed[0])
-                        cm.append(seed[1] * flip if mirrored else seed[1])
+                        cm.append(seed[1] * flip)
         stats.tie_candidates += len(owner)
-        if not owner:
-            return False
-        goals = np.array([self.goals[j, i] for j, i in owner])
-        d, m, ok = self.polisher.run(cw, np.array(cd), np.array(cm), goals)
-        stats.newton_solves += len(owner)
-        changed = False
-        for q in np.flatnonzero(ok).tolist():
-            j, i = owner[q]
-            wr, dr = _reduce(cw[q], d[q, : len(cw[q])])
-            t = float(dr.sum())
-            ref = float(length[j, i])
-            if abs(t - ref) <= MAP_TIE_TOL * (1.0 + ref):
-                wid = word_id(wr)
-                if wid not in ties[j][i]:
-                    ties[j][i].add(wid)
-                    padded = np.zeros(dur.shape[2])
-                    padded[: len(dr)] = dr
-                    tie_seed[(j, i, wid)] = (padded, m[q].copy())
-                    stats.ties_added += 1
-                    changed = True
-            elif t < ref:
-                set_node(j, i, wr, dr, m[q], set())
-                changed = True
-        return changed
+        changed = np.zeros((ny, nx), dtype=bool)
+        if owner:
+            goals = self.goals[tuple(np.array(owner).T)]
+            d, m, ok = self.polisher.run(cw, np.array(cd), np.array(cm), goals)
+            stats.newton_solves += len(owner)
+            for q in np.flatnonzero(ok).tolist():
+                j, i = owner[q]
+                wr, dr = _reduce(cw[q], d[q, : len(cw[q])])
+                t = float(dr.sum())
+                ref = float(length[j, i])
+                if abs(t - ref) <= MAP_TIE_TOL * (1.0 + ref):
+                    wid = word_id(wr)
+                    if wid not in ties[j][i] and wid != int(word[j, i]):
+                        ties[j][i].add(wid)
+                        padded = np.zeros(dur.shape[2])
+                        padded[: len(dr)] = dr
+                        tie_seed[(j, i, wid)] = (padded, m[q].copy())
+                        stats.ties_added += 1
+                        changed[j, i] = True
+                elif t < ref:
+                    set_node(j, i, wr, dr, m[q], set())
+                    changed[j, i] = True
+        grow = changed.copy()  # the nodes whose window holds a changed node
+        for _ in range(r):
+            g = grow.copy()
+            g[1:] |= grow[:-1]
+            g[:-1] |= grow[1:]
+            g[:, 1:] |= grow[:, :-1]
+            g[:, :-1] |= grow[:, 1:]
+            grow = g
+        if mirror:
+            grow |= grow[::-1]
+        self.dirty = grow
+        return bool(changed.any())
 
 
 def _check_chattering(
