@@ -14,7 +14,9 @@ Oracles, each independent of the code under test:
 * forward-integrated extremals: 3-D paths generated from a chosen ``μ`` by following the
   maximising control (switches found by sampling + bisection), which must be certified
   with that ``μ``;
-* the 9-D point-form adjoint of the seed paper §4, integrated with scipy's solve_ivp.
+* the 9-D point-form adjoint of the seed paper §4, integrated with scipy's solve_ivp;
+* the numpy reference of the compiled per-path model and extremes
+  (``tests/oracles/pmp_model.py``).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ from ksynth.errors import (
     ShapeError,
     UnknownControlError,
 )
+from ksynth.pmp import model as pmp_model
+from oracles import pmp_model as oracle
 
 TWO_PI = 2.0 * math.pi
 TOL = 1e-9
@@ -853,20 +857,22 @@ def test_bad_input_raises():
 
 
 def test_pmp_imports_only_numpy_and_lower_modules():
-    """pmp imports numpy and the modules below it (its kernels through the loader), never a
-    solver (or scipy)."""
+    """Every module of the pmp package imports numpy and the modules below it (its kernels
+    through the loader) or its own siblings, never a solver (or scipy)."""
     import ast
+    import pathlib
 
-    tree = ast.parse(open(pmp.__file__).read())
     found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            found.add("." * node.level + (node.module or ""))
+    for f in sorted(pathlib.Path(pmp.__file__).parent.glob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.Import):
+                found |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                found.add("." * node.level + (node.module or ""))
     allowed = {
         "__future__", "math", "dataclasses", "itertools", "typing", "numpy", "numpy.typing",
-        ".", "._kernels", "._validate", ".controls", ".errors", ".path", ".geometry",
+        "..", ".._kernels", ".._validate", "..controls", "..errors", "..path", "..geometry",
+        ".twists", ".model", ".family", ".certificate", ".gradients", ".batch",
     }  # fmt: skip
     assert found <= allowed, found - allowed
 
@@ -879,12 +885,12 @@ def test_compiled_kernels_match_numpy_reference():
             segs = [(U.names[rng.integers(len(U))], rng.uniform(0, 2.0)) for _ in range(5)]
             segs[rng.integers(5)] = (segs[0][0], 0.0)
             p = Path(U, rng.uniform(-3, 3, 3), segs)
-            fast, ref = pmp._model_2d(p, U, 0.0), pmp._model_2d_ref(p, U, 0.0)
+            fast, ref = pmp_model.planar_model(p, U, 0.0), oracle.planar_model(p, U, 0.0)
             for name in ("rows", "a", "b", "e", "span", "rate", "t0", "goal"):
                 np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-13)
             assert fast.seg == ref.seg and np.array_equal(fast.own, ref.own)
             mu = rng.normal(size=3)
-            for x, y in zip(pmp._hext(fast, mu), pmp._hext_ref(ref, mu), strict=True):
+            for x, y in zip(pmp_model.extremes(fast, mu), oracle.extremes(ref, mu), strict=True):
                 np.testing.assert_allclose(x, y, atol=1e-12)
 
 
@@ -913,7 +919,7 @@ def test_compiled_3d_kernel_matches_numpy_reference():
         for _ in range(20):
             segs = [(U.names[rng.integers(len(U))], rng.uniform(0, 2.0)) for _ in range(6)]
             p = Path(U, se3.exp(rng.normal(size=6), 1.0), segs)
-            fast, ref = pmp._model_3d(p, U, 0.1), pmp._model_3d_ref(p, U, 0.1)
+            fast, ref = pmp_model.spatial_model(p, U, 0.1), oracle.spatial_model(p, U, 0.1)
             for name in ("rows", "a", "b", "e", "span", "rate", "t0", "goal", "shift"):
                 np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), atol=1e-12)
             assert fast.seg == ref.seg and np.array_equal(fast.own, ref.own)
