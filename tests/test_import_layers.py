@@ -3,7 +3,9 @@
 Every ``import`` in ``src/ksynth`` (module level and inside functions) is read with ``ast``.
 An import from a lower layer into a higher one fails the test unless it is one of the
 documented conveniences below, and those must be lazy (inside a function). The imports at
-module level must form no cycle.
+module level must form no cycle. Within a layered subpackage (``SUBLAYERS``) a module
+imports only the modules listed before it. The checks are pure functions of the import
+list, and ``test_the_checks_fail_on_violations`` feeds them one violation of each kind.
 """
 
 from __future__ import annotations
@@ -33,6 +35,12 @@ LAYERS = [
     ("synthesis", {"synthesis"}),
     ("faces", {"plot", "view", "cli", "demo", "style", "__main__"}),
 ]
+
+#: Subpackages whose modules are layered in turn: each imports (at module level or lazily)
+#: only the modules before it in its list; the package's ``__init__`` re-exports them.
+SUBLAYERS = {
+    "ksynth.pmp": ["twists", "model", "family", "certificate", "gradients", "batch"],
+}
 
 
 def _layer(mod: str) -> int | None:
@@ -80,32 +88,100 @@ def _imports() -> list[tuple[str, str, bool]]:
     return out
 
 
-def test_imports_run_one_way():
-    up = {}
-    for a, b, at_top in _imports():
+def _upward(imports: list[tuple[str, str, bool]]) -> tuple[list, list]:
+    """Imports that run up a layer: those not allowed, and allowed ones made at module level."""
+    up: dict[tuple[str, str], bool] = {}
+    for a, b, at_top in imports:
         la, lb = _layer(a), _layer(b)
         if la is not None and lb is not None and lb > la:
             up[(a, b)] = up.get((a, b), False) or at_top
-    assert set(up) <= ALLOWED_UP, sorted(set(up) - ALLOWED_UP)
-    assert not any(up.values()), [e for e, top in up.items() if top]  # allowed ones are lazy
+    return sorted(set(up) - ALLOWED_UP), sorted(e for e, top in up.items() if top)
 
 
-def test_module_level_imports_have_no_cycle():
+def _cycle(imports: list[tuple[str, str, bool]]) -> list[str] | None:
+    """A cycle of module-level imports, as a list of modules, or None."""
     graph: dict[str, set[str]] = {}
-    for a, b, at_top in _imports():
+    for a, b, at_top in imports:
         if at_top and a != b and not a.startswith(b + "."):  # a package importing its parent
             graph.setdefault(a, set()).add(b)
     seen: dict[str, int] = {}  # 1 on the stack, 2 done
 
-    def visit(n: str, stack: list[str]) -> None:
+    def visit(n: str, stack: list[str]) -> list[str] | None:
         seen[n] = 1
-        for m in graph.get(n, ()):
+        for m in sorted(graph.get(n, ())):
             if seen.get(m) == 1:
-                raise AssertionError("import cycle: " + " -> ".join([*stack, n, m]))
+                return [*stack, n, m]
             if m not in seen:
-                visit(m, [*stack, n])
+                found = visit(m, [*stack, n])
+                if found:
+                    return found
         seen[n] = 2
+        return None
 
-    for n in list(graph):
+    for n in sorted(graph):
         if n not in seen:
-            visit(n, [])
+            found = visit(n, [])
+            if found:
+                return found
+    return None
+
+
+def _out_of_order(imports: list[tuple[str, str, bool]]) -> list[tuple[str, str]]:
+    """Imports within a layered subpackage from a module to one at or after it in its list."""
+    bad = []
+    for a, b, _ in imports:
+        for pkg, order in SUBLAYERS.items():
+            pa, pb = a.split("."), b.split(".")
+            depth = len(pkg.split("."))
+            if not (a.startswith(pkg + ".") and b.startswith(pkg + ".")):
+                continue
+            ma, mb = pa[depth], pb[depth]
+            assert ma in order and mb in order, f"add {pkg}.{ma} / {pkg}.{mb} to SUBLAYERS"
+            if ma != mb and order.index(mb) > order.index(ma):
+                bad.append((a, b))
+    return sorted(set(bad))
+
+
+def test_imports_run_one_way():
+    not_allowed, at_top = _upward(_imports())
+    assert not not_allowed, not_allowed
+    assert not at_top, at_top  # the allowed ones are lazy
+
+
+def test_module_level_imports_have_no_cycle():
+    cycle = _cycle(_imports())
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+
+
+def test_layered_subpackages_import_in_order():
+    bad = _out_of_order(_imports())
+    assert not bad, bad
+
+
+def test_every_module_of_a_layered_subpackage_is_listed():
+    for pkg, order in SUBLAYERS.items():
+        folder = ROOT.parent.joinpath(*pkg.split("."))
+        names = {p.stem for p in folder.glob("*.py") if p.name != "__init__.py"}
+        assert names == set(order), (pkg, names ^ set(order))
+
+
+def test_the_checks_fail_on_violations():
+    """One violation of each kind is caught, so a passing run means something."""
+    real = _imports()
+    assert real  # the walker found the imports
+    not_allowed, _ = _upward([*real, ("ksynth.path", "ksynth.solve", False)])
+    assert not_allowed == [("ksynth.path", "ksynth.solve")]
+    _, at_top = _upward([*real, ("ksynth.path", "ksynth.pmp", True)])
+    assert at_top == [("ksynth.path", "ksynth.pmp")]  # allowed only lazily
+    loop = [("ksynth.pmp.model", "ksynth.pmp.twists", True)]
+    loop.append(("ksynth.pmp.twists", "ksynth.pmp.model", True))
+    assert _cycle([*real, *loop]) is not None
+    assert _out_of_order([*real, ("ksynth.pmp.twists", "ksynth.pmp.batch", False)]) == [
+        ("ksynth.pmp.twists", "ksynth.pmp.batch")
+    ]
+    try:
+        _layer("ksynth.nowhere")
+    except AssertionError:
+        pass
+    else:
+        raise AssertionError("a module with no layer must fail")
