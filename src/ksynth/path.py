@@ -344,7 +344,17 @@ class Path:
         return Path(self._system, new, self.segments, meta=self._meta)
 
     def certificate(self, tol: float = 1e-9) -> Any:
-        """The PMP certificate of this path (:func:`ksynth.pmp.certify`), cached per ``tol``.
+        """The PMP certificate of this path: the alias of :func:`ksynth.pmp.certify`.
+
+        ``path.certificate(tol)`` is ``ksynth.pmp.certify(path, tol)``, which is the
+        implementation, with its default ``controls`` and ``min_duration``, cached on the
+        path per ``tol``. For another control set or ``min_duration``, call
+        :func:`ksynth.pmp.certify`.
+
+        Parameters
+        ----------
+        tol : float
+            As :func:`ksynth.pmp.certify`.
 
         Returns
         -------
