@@ -6,8 +6,8 @@ velocity of the material point at the world origin, then ``ω``; references §2.
 :func:`spatial_twist`, :func:`hamiltonian`, the seed paper's control :func:`moment`, and
 the conversions between the PMP constant ``c`` and the seed paper's Lagrange constant
 (:func:`lagrange_c`, :func:`pmp_c`). The package-internal helpers ``_cross``,
-``_check_system``, ``_check_control``, ``_poses`` and ``_goal_point`` are shared with the
-other modules of :mod:`ksynth.pmp`.
+``_check_system``, ``_check_control`` and ``_poses`` are shared with the other modules of
+:mod:`ksynth.pmp`.
 
 Imports: numpy, :mod:`ksynth._validate`, :mod:`ksynth.controls`, :mod:`ksynth.errors`;
 nothing else of :mod:`ksynth.pmp` (this is its bottom module).
