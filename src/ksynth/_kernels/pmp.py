@@ -1,6 +1,7 @@
 """Compiled kernels of :mod:`ksynth.pmp` (numba), loaded on first use.
 
-Same formulas as the numpy reference code in :mod:`ksynth.pmp` (references §2.2, §2.5);
+Called through :mod:`ksynth.pmp.model`. Same formulas as the numpy reference in
+``tests/oracles/pmp_model.py`` (references §2.2, §2.5), which the tests check them against;
 they exist only to cut the per-path latency of :func:`ksynth.pmp.certify`.
 """
 
