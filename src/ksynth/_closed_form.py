@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -161,18 +161,20 @@ INTERPOLATE_DOC = """Poses at fractions ``t`` of the shortest {car} paths (OMPL'
 
 def trusted_path(
     system: System,
-    by_name: dict[str, Any],
     start: tuple[float, ...],
-    names: list[str],
+    controls: Sequence[Any],
     durations: list[float],
     word: str,
     tied: int,
 ) -> Path:
     """A :class:`Path` from a kernel's trusted output (see :meth:`Path._trusted`):
-    controls looked up in ``by_name`` (the system's controls by name, cached by the caller).
-    ``meta`` holds the method, the word and ``tied``, the number of words tied with it."""
-    meta = {"method": "analytic", "word": word, "tied": tied}
-    return Path._trusted(system, start, [by_name[n] for n in names], durations, meta)
+    ``controls`` are the system's own (looked up by the caller from tables cached per
+    radius). ``meta`` holds the method, the word and ``tied``, the number of words tied
+    with it. The latency of one closed-form query is mostly Python object creation, so
+    the path is built once, without copies."""
+    p = Path._trusted(system, start, controls, durations)
+    p._meta = {"method": "analytic", "word": word, "tied": tied}
+    return p
 
 
 def raise_out_of_range(start: Any, goal: Any, radius: float, where: str = "") -> None:

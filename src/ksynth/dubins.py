@@ -62,6 +62,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -126,10 +127,13 @@ def _k() -> ModuleType:
 
 
 @lru_cache(maxsize=64)
-def _system(radius: float) -> tuple[System, dict[str, Control]]:
-    """``systems.dubins(radius)`` and its controls by name, cached (a System is immutable)."""
+def _system(radius: float) -> tuple[System, tuple[tuple[Control, Control, Control], ...]]:
+    """``systems.dubins(radius)`` and the controls of each word of :data:`WORDS`, cached
+    (a System is immutable)."""
     system = systems.dubins(radius)
-    return system, {c.name: c for c in system.controls}
+    by_name = {c.name: c for c in system.controls}
+    table = tuple((by_name[w[0]], by_name[w[1]], by_name[w[2]]) for w in WORDS)
+    return system, table
 
 
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
@@ -370,11 +374,13 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
     w, t, p, s, d, bits = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
-    word = WORDS[w]
-    names: list[str] = []
-    durs: list[float] = []
-    for letter, d in zip(word, (t, p, s), strict=True):
-        if d != 0.0:
-            names.append(letter)
-            durs.append(d)
-    return trusted_path(*_system(q[6]), q[:3], names, durs, word, int(bits).bit_count())
+    system, table = _system(q[6])
+    c = table[w]
+    if t != 0.0 and p != 0.0 and s != 0.0:
+        controls: Sequence[Control] = c
+        durs = [t, p, s]
+    else:  # zero-length segments dropped
+        keep = [k for k, v in enumerate((t, p, s)) if v != 0.0]
+        controls = [c[k] for k in keep]
+        durs = [(t, p, s)[k] for k in keep]
+    return trusted_path(system, q[:3], controls, durs, WORDS[w], int(bits).bit_count())

@@ -206,10 +206,12 @@ def _k() -> ModuleType:
 
 
 @lru_cache(maxsize=64)
-def _system(radius: float) -> tuple[System, dict[str, Control]]:
-    """``systems.reeds_shepp(radius)`` and its controls by name, cached (a System is immutable)."""
+def _system(radius: float) -> tuple[System, dict[str, tuple[Control, Control]]]:
+    """``systems.reeds_shepp(radius)`` and, per letter, its (forward, reverse) controls,
+    cached (a System is immutable)."""
     system = systems.reeds_shepp(radius)
-    return system, {c.name: c for c in system.controls}
+    by_name = {c.name: c for c in system.controls}
+    return system, {a: (by_name[a + "+"], by_name[a + "-"]) for a in "LSR"}
 
 
 def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
@@ -452,10 +454,14 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
     w, d, s0, s1, s2, s3, s4, n_tied = (_kernels or _k()).shortest_scalar(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
-    names: list[str] = []
+    system, gears = _system(q[6])
+    controls: list[Control] = []
     durs: list[float] = []
     for letter, s in zip(LETTERS[w], (s0, s1, s2, s3, s4), strict=False):
-        if s != 0.0:
-            names.append(letter + ("+" if s > 0.0 else "-"))
-            durs.append(abs(s))
-    return trusted_path(*_system(q[6]), q[:3], names, durs, WORDS[w], n_tied)
+        if s > 0.0:
+            controls.append(gears[letter][0])
+            durs.append(s)
+        elif s < 0.0:
+            controls.append(gears[letter][1])
+            durs.append(-s)
+    return trusted_path(system, q[:3], controls, durs, WORDS[w], n_tied)
