@@ -750,6 +750,8 @@ def boundary_along(
 # -- closed forms ------------------------------------------------------------------------
 #: Points per batch of the closed-form walk, and per round of its bisection (6 bits a round).
 _BATCH = 16
+#: Points per batch of the closed-form walk while its steps are bounded by a gap.
+_LONG_BATCH = 64
 _ROUND = 32
 
 
@@ -838,7 +840,9 @@ def _along_closed_form(
     hi = math.nan
     prev_gap = None
     while lo < md:
-        ss = np.minimum(lo + h * np.arange(1, _BATCH + 1), md)
+        # steps bounded by a gap: longer batches (the cost of a call is mostly its own)
+        nb = _BATCH if h >= h_max else _LONG_BATCH
+        ss = np.minimum(lo + h * np.arange(1, nb + 1), md)
         lens, _ = ray.at(ss)
         ok = _good(lens, inside)
         bad = np.flatnonzero(~ok)
@@ -853,17 +857,26 @@ def _along_closed_form(
         b = np.where(inside, np.inf, lens).min(axis=1)
         gap = b - a
         fin = np.isfinite(gap)
+        last = len(ss) - 1
         if fin.any():
             g = gap[fin]
             slope = float(np.abs(np.diff(g)).max() / h) if len(g) > 1 else 0.0
             if prev_gap is not None and math.isfinite(prev_gap):
                 slope = max(slope, abs(prev_gap - float(g[0])) / h)
             slope = max(slope, 2.0 * dn)
-            h = min(h_max, max(h_min, 0.5 * float(g[-1]) / slope))
-            prev_gap = float(g[-1])
+            if nb > _BATCH:
+                # a long batch keeps its points only while each one's gap is wider than
+                # the slope lets a step close (the step from it cannot cross)
+                with np.errstate(invalid="ignore"):
+                    short = np.flatnonzero(fin & (gap / slope < h) & (h > h_min))
+                if len(short):
+                    last = int(short[0])
+            gl_ = float(gap[last]) if fin[last] else float(g[-1])
+            h = min(h_max, max(h_min, 0.5 * gl_ / slope))
+            prev_gap = gl_
         else:
             h = h_max
-        lo = float(ss[-1])
+        lo = float(ss[last])
     if not math.isfinite(hi):
         return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
                         ray.evaluations, 0)  # fmt: skip
@@ -914,6 +927,8 @@ def _along_closed_form(
     else:
         if kind == "degenerate":
             tangent = _vanishing_tangent(ray, orc, p_star, wa, sa[0, wa], s.scale)
+            if tangent is None:
+                tangent = _sided_vanishing_tangent(ray, orc, p_star, d0 / dn, wa, wb, s.scale)
         if tangent is None:
             tangent = _tangent_by_lines(ray, orc, p_star, d0, inside, kind, wa, wb, s.scale, size)
     if tangent is not None:
@@ -968,6 +983,43 @@ def _vanishing_tangent(
     if not np.all(np.isfinite(g)) or not np.any(g):
         return None
     return np.array([-g[1], g[0]]) / np.linalg.norm(g)
+
+
+def _sided_vanishing_tangent(
+    ray: _CFRay, orc: Any, p: Array, u: Array, wa: int, wb: int, scale: float
+) -> Array | None:
+    """Tangent of a degenerate curve where :func:`_vanishing_tangent` has no stencil (the
+    start's word does not exist at the point, or the segment is born on the far side).
+
+    Central differences of the shortest segment of each side's word on a stencil of
+    radius ``h = 1e-6 ℓ`` centred ``3h`` into that side along the ray (``u``, the ray's
+    direction per unit length); the side whose segment is the shorter there (the one that
+    vanishes or is born at the curve) gives the gradient. None where neither side's word
+    exists on its whole stencil.
+    """
+    h = 1e-6 * scale
+    steps = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], float)
+    pts = np.concatenate([p + side * 3.0 * h * u + h * steps for side in (-1.0, 1.0)])
+    ray.evaluations += len(pts)
+    lens, segs = orc.lengths_segments(pts)
+    cnt = orc.slot_count(np.array([wa, wb]))
+    best: tuple[float, Array] | None = None
+    for i, w in enumerate((wa, wb)):
+        rows = slice(5 * i, 5 * i + 5)
+        if not np.isfinite(lens[5 * i, w]):
+            continue
+        seg0 = np.abs(segs[5 * i, w, : cnt[i]])
+        k = int(np.argmin(seg0))
+        v = _signed_segment(orc, lens[rows], segs[rows], w, k)
+        if not np.all(np.isfinite(v)):
+            continue
+        g = np.array([v[1] - v[2], v[3] - v[4]])
+        if np.any(g) and (best is None or seg0[k] < best[0]):
+            best = (float(seg0[k]), g)
+    if best is None:
+        return None
+    g = best[1]
+    return np.array([-g[1], g[0]]) / float(np.linalg.norm(g))
 
 
 def _goal_frame_mu(s: _Sys, p: Array, idx: NDArray[np.intp], dur: Array) -> Array:
