@@ -11,10 +11,13 @@ is called on the path ``shortest_path`` returned (its multiplier is computed onc
 remembered) — the same as on a path ``nearby`` returned in a chain.
 
 ``boundary_along``: ``--rays`` random rays per system (start as above, direction uniform on
-the circle), the default ``max_distance``; the median and 90th percentile ms per ray and
-the fraction of rays that met a curve.
+the circle), the default ``max_distance``; the median and 90th percentile ms per ray (the
+best of ``--ray-repeat`` calls per ray, default 3, for the same reason; nothing is cached
+between the calls), the fraction of rays that met a curve and the full searches per ray.
 
-Run: ``.venv/bin/python benchmarks/bench_nearby.py [--n 300] [--rays 100]``. Never asserts.
+Run: ``.venv/bin/python benchmarks/bench_nearby.py [--n 300] [--rays 100]``; ``--rays-only``
+skips ``nearby``. Never asserts. To compare two revisions, run it with ``PYTHONPATH`` set to
+each one's ``src`` in turn, in one shell session, alternating.
 """
 
 from __future__ import annotations
@@ -80,7 +83,7 @@ def bench_nearby(name: str, n: int, repeat: int, seed: int) -> dict[str, float]:
     }
 
 
-def bench_rays(name: str, n: int, seed: int) -> dict[str, float]:
+def bench_rays(name: str, n: int, seed: int, repeat: int = 3) -> dict[str, float]:
     system = SYSTEMS[name]()
     rng = np.random.default_rng(seed + 1)
     starts = _starts(n, seed + 2)
@@ -88,12 +91,15 @@ def bench_rays(name: str, n: int, seed: int) -> dict[str, float]:
     ksynth.boundary_along(system, starts[0], (math.cos(ang[0]), math.sin(ang[0])))  # load
     ts, found, searches = [], 0, []
     for q, a in zip(starts, ang, strict=True):
-        t0 = time.perf_counter()
+        best = math.inf
         try:
-            b = ksynth.boundary_along(system, q, (math.cos(a), math.sin(a)))
+            for _ in range(repeat):
+                t0 = time.perf_counter()
+                b = ksynth.boundary_along(system, q, (math.cos(a), math.sin(a)))
+                best = min(best, time.perf_counter() - t0)
         except ksynth.errors.KsynthError:
             continue
-        ts.append(time.perf_counter() - t0)
+        ts.append(best)
         found += b.found
         searches.append(b.searches)
     t = np.array(ts) * 1e3
@@ -111,8 +117,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rays", type=int, default=100, help="rays per system (default 100)")
     ap.add_argument("--repeat", type=int, default=5, help="calls per start, best kept")
     ap.add_argument("--seed", type=int, default=15)
+    ap.add_argument("--ray-repeat", type=int, default=3, help="calls per ray, best kept")
+    ap.add_argument("--rays-only", action="store_true", help="skip the nearby benchmark")
     ap.add_argument("--systems", nargs="+", default=list(SYSTEMS))
     args = ap.parse_args(argv)
+    if not args.rays_only:
+        _print_nearby(args)
+    print(f"ksynth.boundary_along: {args.rays} random rays per system, best of {args.ray_repeat} "
+          "calls per ray (goal 5 ms per ray)")  # fmt: skip
+    head = f"{'system':<7} {'median ms':>9} {'p90 ms':>8} {'found':>7} {'searches':>8}"
+    print(head)
+    print("-" * len(head))
+    for name in args.systems:
+        r = bench_rays(name, args.rays, args.seed, args.ray_repeat)
+        print(
+            f"{name:<7} {r['median']:9.2f} {r['p90']:8.2f} {100 * r['found']:6.1f}% "
+            f"{r['searches']:8.2f}"
+        )
+    return 0
+
+
+def _print_nearby(args: argparse.Namespace) -> None:
     print(f"ksynth.nearby: {args.n} starts per system, step 1e-3 in x, y, θ (goal 50 µs)")
     head = (
         f"{'system':<7} {'median µs':>9} {'p90 µs':>8} {'segments':>8} {'stayed':>7} "
@@ -127,17 +152,6 @@ def main(argv: list[str] | None = None) -> int:
             f"{100 * r['stayed']:6.1f}% {r['full']:16.1f} {r['full'] / r['median']:7.1f}"
         )
     print()
-    print(f"ksynth.boundary_along: {args.rays} random rays per system (goal 5 ms per ray)")
-    head = f"{'system':<7} {'median ms':>9} {'p90 ms':>8} {'found':>7} {'searches':>8}"
-    print(head)
-    print("-" * len(head))
-    for name in args.systems:
-        r = bench_rays(name, args.rays, args.seed)
-        print(
-            f"{name:<7} {r['median']:9.2f} {r['p90']:8.2f} {100 * r['found']:6.1f}% "
-            f"{r['searches']:8.2f}"
-        )
-    return 0
 
 
 if __name__ == "__main__":
