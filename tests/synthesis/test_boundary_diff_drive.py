@@ -87,3 +87,25 @@ def test_boundary_along_diff_drive_equals_the_search_along_the_ray():
         assert abs(b.lengths[0] - T) <= 1e-8 * (1.0 + T), (case, T)
         assert abs(b.lengths[1] - T) <= 1e-8 * (1.0 + T), (case, T)
     assert found >= 80
+
+
+def test_boundary_along_diff_drive_distrusts_a_wrong_optimal_time(monkeypatch):
+    """Where the closed-form time is wrong (here 1e-3 too short past x = -0.95 in the goal
+    frame), the search does not confirm the cut it suggests: the walk is redone as on a
+    system without a closed form and finds the same curve as with the right time."""
+    from ksynth.synthesis import balkcom_mason
+
+    dd = systems.differential_drive()
+    st, d = np.array([-1.0, 0.6, 0.4]), np.array([1.0, 0.15])
+    right = ksynth.boundary_along(dd, st, d)
+    true_time = balkcom_mason.optimal_time
+
+    def wrong(x, y, theta, speed, spin):
+        return true_time(x, y, theta, speed, spin) - (1e-3 if x > -0.95 else 0.0)
+
+    monkeypatch.setattr(balkcom_mason, "optimal_time", wrong)
+    b = ksynth.boundary_along(dd, st, d)
+    assert right.found and b.found
+    assert (b.kind, b.sides) == (right.kind, right.sides)
+    assert abs(b.s - right.s) <= 1e-10 * (1.0 + abs(right.s))
+    assert b.searches > right.searches

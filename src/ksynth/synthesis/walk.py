@@ -482,12 +482,19 @@ def along_generic(
         # a word never met is shorter at hi (the search there finds it); the cut into it
         # lies just before lo, located on the sign of the two words' length difference
         _, B = ray.search(hi, float(wlo.dur.sum()) * (1.0 + 1e-6) + 1e-9 * s.scale)
-        cut = _locate_cut(ray, wlo, lo, B, hi, states)
-        if cut is None:
-            cut = _follow_back(ray, B, hi, states)
+        _, oa, _ = ray.cont(wlo, hi)
+        Ta_hi, Tb_hi = float(oa[3]), float(B.dur.sum())
+        cut = None
+        if Tb_hi < Ta_hi - MAP_TIE_TOL * (1.0 + Ta_hi) and not _same(B, wlo):
+            cut = _locate_cut(ray, wlo, lo, B, hi, states)
+            if cut is None:
+                cut = _follow_back(ray, B, hi, states)
         if cut is not None:
             lo, hi, wlo, wb_state = cut
             cut_from_b = True
+        else:  # the search does not confirm the optimal time: walk as without it
+            valued = False
+            lo, hi, wlo, states, why = _follow(ray, A, 0.0, md, [])
     if not valued:
         # a word never met: the full search at the end of the walk
         end = lo if math.isfinite(hi) else md
