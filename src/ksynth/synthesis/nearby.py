@@ -785,6 +785,16 @@ def _good(lens: Array, inside: NDArray[np.bool_]) -> NDArray[np.bool_]:
     return fin & (b.min(axis=1) > amin) & tie
 
 
+def _gap(lens: Array, inside: NDArray[np.bool_]) -> Array:
+    """The shortest competitor's length minus the tie class's shortest, per row (NaN where
+    either is missing): positive while the class is optimal, crossing zero on a cut."""
+    a = np.where(inside, lens, np.inf).min(axis=1)
+    b = np.where(inside, np.inf, lens).min(axis=1)
+    with np.errstate(invalid="ignore"):
+        g = b - a
+    return np.where(np.isfinite(g), g, np.nan)
+
+
 def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, int]:
     """Shrink ``[lo, hi]`` (``pred(lo)`` True, ``pred(hi)`` False) to width ``tol``.
 
@@ -809,6 +819,47 @@ def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, 
         else:
             lo = float(ss[-1])
     return lo, hi, used
+
+
+def _bisect_secant(
+    evalf: Any, pred: Any, lo: float, hi: float, tol: float, f_lo: float, f_hi: float
+) -> tuple[float, float, int]:
+    """:func:`_bisect`, first narrowed by secant estimates of a function crossing zero.
+
+    ``evalf`` maps parameters ``(n,)`` to ``(ok, f)``: the predicate (True on ``lo``'s
+    side) and a value that is positive there and negative beyond, linear near the change
+    (NaN where unknown); ``f_lo``, ``f_hi`` are its values at the ends. Each round tests
+    two points at ``±δ`` about the secant estimate, ``δ`` shrinking quadratically while
+    the estimates are confirmed (the bracket halves at least); otherwise, or where ``f`` is
+    not a clean sign change, :func:`_bisect` finishes. Returns the bracket and the number
+    of points evaluated.
+    """
+    used = 0
+    frac = 1e-3
+    for _ in range(8):
+        if hi - lo <= tol or not (f_lo > 0.0 > f_hi):  # (False for NaN)
+            break
+        width = hi - lo
+        x = lo + width * f_lo / (f_lo - f_hi)
+        dx = max(0.25 * tol, frac * width)
+        pts = np.array([x - dx, x + dx])
+        pts = pts[(pts > lo) & (pts < hi)]
+        if not len(pts):
+            break
+        ok, f = evalf(pts)
+        used += len(pts)
+        oks, fs = np.asarray(ok).tolist(), np.asarray(f).tolist()
+        for q, good, v in zip(pts.tolist(), oks, fs, strict=True):
+            if good:
+                lo, f_lo = q, v
+            else:
+                hi, f_hi = q, v
+                break
+        if hi - lo > 0.5 * width:
+            break
+        frac = max(frac * frac, 1e-12)
+    lo, hi, more = _bisect(pred, lo, hi, tol)
+    return lo, hi, used + more
 
 
 def _tie_class(lens_row: Array) -> NDArray[np.bool_]:
@@ -840,7 +891,8 @@ def _along_closed_form(
     h = h_max
     lo = 0.0
     hi = math.nan
-    prev_gap = None
+    prev_gap: float | None = None
+    f_lo = f_hi = math.nan
     while lo < md:
         # steps bounded by a gap: longer batches (the cost of a call is mostly its own)
         nb = _BATCH if h >= h_max else _LONG_BATCH
@@ -851,8 +903,13 @@ def _along_closed_form(
         if len(bad):
             j = int(bad[0])
             hi = float(ss[j])
+            gaps = _gap(lens, inside)
+            f_hi = float(gaps[j])
             if j > 0:
                 lo = float(ss[j - 1])
+                f_lo = float(gaps[j - 1])
+            else:
+                f_lo = math.nan if prev_gap is None else prev_gap
             break
         # the next step: half the smallest gap to a competitor over its observed slope
         a = np.where(inside, lens, np.inf).min(axis=1)
@@ -883,23 +940,41 @@ def _along_closed_form(
         return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
                         ray.evaluations, 0)  # fmt: skip
     tol = 1e-12 * size / max(dn, 1e-300)
-    lo, hi, _ = _bisect(pred, lo, hi, tol)
-    # the two sides at the point
-    la, sa = ray.at(np.array([lo]))
-    lb, sb = ray.at(np.array([hi]))
-    wa = int(np.argmin(np.where(inside, la[0], np.inf)))
-    wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
-    if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
-        wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
-    Ta, Tb = float(la[0, wa]), float(lb[0].min())
-    if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
-        kind = "jump"
-    else:
-        same = _same(_cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb]))
-        kind = "degenerate" if same else "cut"
+
+    def gap_at(ss: Array) -> tuple[NDArray[np.bool_], Array]:
+        lz = ray.at(ss)[0]
+        return _good(lz, inside), _gap(lz, inside)
+
+    # located first to 1e-9, where the kind is already decided (a cut's lengths differ by
+    # far less than JUMP_RTOL there, a vanishing segment is far below SAME_PATH_TOL); a
+    # degenerate point is then relocated on its vanishing segment, the others bisected on
+    lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, max(tol, 1e-9 * size / dn), f_lo, f_hi)
+    for final in (False, True):
+        # the two sides at the point
+        la, sa = ray.at(np.array([lo]))
+        lb, sb = ray.at(np.array([hi]))
+        wa = int(np.argmin(np.where(inside, la[0], np.inf)))
+        wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
+        if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
+            wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
+        Ta, Tb = float(la[0, wa]), float(lb[0].min())
+        if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
+            kind = "jump"
+        else:
+            same = _same(_cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb]))
+            kind = "degenerate" if same else "cut"
+        if final or kind == "degenerate" or hi - lo <= tol:
+            break
+        g = _gap(np.concatenate([la, lb]), inside)
+        lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
     s_star = 0.5 * (lo + hi)
     if kind == "degenerate":
-        s_star, lo, hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
+        r_star, r_lo, r_hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
+        if r_lo == r_hi:  # no bracket on the segment: the gap's, located to the end
+            g = _gap(np.concatenate([la, lb]), inside)
+            lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
+            r_star = r_lo = r_hi = 0.5 * (lo + hi)
+        s_star, lo, hi = r_star, r_lo, r_hi
         la, sa = ray.at(np.array([lo]))
         lb, sb = ray.at(np.array([hi]))
         Ta, Tb = float(la[0, wa]), float(lb[0, wb])
@@ -1090,7 +1165,18 @@ def _refine_vanishing(
         lz, sz = ray.at(x)
         return _seg_sign(orc, w, k, lz, sz, ref) == first
 
-    lo, hi, _ = _bisect(pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn)
+    # the segment's signed duration, positive on the bracket's low side
+    sgn = math.copysign(1.0, ref) * (1.0 if first else -1.0)
+
+    def seg_at(x: Array) -> tuple[NDArray[np.bool_], Array]:
+        lz, sz = ray.at(x)
+        return _seg_sign(orc, w, k, lz, sz, ref) == first, sgn * _signed_segment(orc, lz, sz, w, k)
+
+    v = sgn * _signed_segment(orc, lens, segs, w, k)
+    lo, hi, _ = _bisect_secant(
+        seg_at, pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn, float(v[j]),
+        float(v[j + 1]),
+    )  # fmt: skip
     return (lo if first else hi), lo, hi
 
 
