@@ -951,8 +951,8 @@ def _along_closed_form(
     lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, max(tol, 1e-9 * size / dn), f_lo, f_hi)
     for final in (False, True):
         # the two sides at the point
-        la, sa = ray.at(np.array([lo]))
-        lb, sb = ray.at(np.array([hi]))
+        lab, sab = ray.at(np.array([lo, hi]))
+        la, sa, lb, sb = lab[:1], sab[:1], lab[1:], sab[1:]
         wa = int(np.argmin(np.where(inside, la[0], np.inf)))
         wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
         if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
@@ -965,8 +965,11 @@ def _along_closed_form(
             kind = "degenerate" if same else "cut"
         if final or kind == "degenerate" or hi - lo <= tol:
             break
-        g = _gap(np.concatenate([la, lb]), inside)
-        lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
+        if kind == "jump":  # the gap is discontinuous: no secant
+            lo, hi, _ = _bisect(pred, lo, hi, tol)
+        else:
+            g = _gap(lab, inside)
+            lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
     s_star = 0.5 * (lo + hi)
     if kind == "degenerate":
         r_star, r_lo, r_hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
@@ -975,8 +978,8 @@ def _along_closed_form(
             lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
             r_star = r_lo = r_hi = 0.5 * (lo + hi)
         s_star, lo, hi = r_star, r_lo, r_hi
-        la, sa = ray.at(np.array([lo]))
-        lb, sb = ray.at(np.array([hi]))
+        lab, sab = ray.at(np.array([lo, hi]))
+        la, sa, lb, sb = lab[:1], sab[:1], lab[1:], sab[1:]
         Ta, Tb = float(la[0, wa]), float(lb[0, wb])
     # side labels: the tie class beyond the point, far enough out that the tie tolerance
     # resolves it (on a degenerate curve the two sides' lengths agree to high order)
@@ -1177,7 +1180,24 @@ def _refine_vanishing(
         seg_at, pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn, float(v[j]),
         float(v[j + 1]),
     )  # fmt: skip
-    return (lo if first else hi), lo, hi
+    s = lo if first else hi
+    # the tables round segments of ~1e-12 to zero, so the predicate can change at the edge
+    # of a plateau ~1e-10 wide: where the segment crosses zero linearly (its values at
+    # 1e-8 and 2e-8 beyond the plateau double), the point is that line's zero
+    h = 1e-8 * scale / dn
+    xs = s + h * np.array([-2.0, -1.0, 1.0, 2.0])
+    lz, sz = ray.at(xs)
+    f = _signed_segment(orc, lz, sz, w, k)
+    fit = []
+    for a, b in ((1, 0), (2, 3)):  # (nearer, farther) on each side
+        if np.isfinite(f[a]) and np.isfinite(f[b]) and f[a] != 0 and 1.9 < f[b] / f[a] < 2.1:
+            fit += [a, b]
+    if fit:
+        slope, icpt = np.polyfit(xs[fit] - s, f[fit], 1)
+        z = s - icpt / slope if slope != 0 else math.nan
+        if abs(z - s) <= h:
+            s = float(z)
+    return s, lo, hi
 
 
 def _tangent_by_lines(
