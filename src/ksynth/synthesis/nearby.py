@@ -823,7 +823,7 @@ def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, 
 
 def _bisect_secant(
     evalf: Any, pred: Any, lo: float, hi: float, tol: float, f_lo: float, f_hi: float
-) -> tuple[float, float, int]:
+) -> tuple[float, float, int, bool]:
     """:func:`_bisect`, first narrowed by secant estimates of a function crossing zero.
 
     ``evalf`` maps parameters ``(n,)`` to ``(ok, f)``: the predicate (True on ``lo``'s
@@ -831,8 +831,9 @@ def _bisect_secant(
     (NaN where unknown); ``f_lo``, ``f_hi`` are its values at the ends. Each round tests
     two points at ``±δ`` about the secant estimate, ``δ`` shrinking quadratically while
     the estimates are confirmed (the bracket halves at least); otherwise, or where ``f`` is
-    not a clean sign change, :func:`_bisect` finishes. Returns the bracket and the number
-    of points evaluated.
+    not a clean sign change, :func:`_bisect` finishes. Returns the bracket, the number
+    of points evaluated and whether the secant rounds alone reached ``tol`` with ``f``
+    nonzero at both ends.
     """
     used = 0
     frac = 1e-3
@@ -858,8 +859,9 @@ def _bisect_secant(
         if hi - lo > 0.5 * width:
             break
         frac = max(frac * frac, 1e-12)
+    clean = hi - lo <= tol and f_lo > 0.0 > f_hi
     lo, hi, more = _bisect(pred, lo, hi, tol)
-    return lo, hi, used + more
+    return lo, hi, used + more, clean
 
 
 def _tie_class(lens_row: Array) -> NDArray[np.bool_]:
@@ -948,7 +950,7 @@ def _along_closed_form(
     # located first to 1e-9, where the kind is already decided (a cut's lengths differ by
     # far less than JUMP_RTOL there, a vanishing segment is far below SAME_PATH_TOL); a
     # degenerate point is then relocated on its vanishing segment, the others bisected on
-    lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, max(tol, 1e-9 * size / dn), f_lo, f_hi)
+    lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, max(tol, 1e-9 * size / dn), f_lo, f_hi)
     for final in (False, True):
         # the two sides at the point
         lab, sab = ray.at(np.array([lo, hi]))
@@ -969,13 +971,13 @@ def _along_closed_form(
             lo, hi, _ = _bisect(pred, lo, hi, tol)
         else:
             g = _gap(lab, inside)
-            lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
+            lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
     s_star = 0.5 * (lo + hi)
     if kind == "degenerate":
         r_star, r_lo, r_hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
         if r_lo == r_hi:  # no bracket on the segment: the gap's, located to the end
             g = _gap(np.concatenate([la, lb]), inside)
-            lo, hi, _ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
+            lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
             r_star = r_lo = r_hi = 0.5 * (lo + hi)
         s_star, lo, hi = r_star, r_lo, r_hi
         lab, sab = ray.at(np.array([lo, hi]))
@@ -1154,6 +1156,32 @@ def _refine_vanishing(
     _, w, k, ref = best
     if ref == 0.0:
         return s0, s0, s0
+    # near a transversal crossing the segment's signed duration is a line: its zero from
+    # three points 1e-8, 2e-8, 3e-8 each side of s0 (a side counts where its second
+    # difference is below 1 % of its rise: not a square-root end), confirmed by the
+    # segment existing on one side of it and not the other 3e-10 away (the tables round
+    # segments of ~1e-12 to zero, a plateau ~1e-10 wide)
+    h = 1e-8 * scale / dn
+    xs = s0 + h * np.array([-3.0, -2.0, -1.0, 1.0, 2.0, 3.0])
+    lz, sz = ray.at(xs)
+    f = _signed_segment(orc, lz, sz, w, k)
+    fit: list[int] = []
+    for a, b, c in ((2, 1, 0), (3, 4, 5)):
+        trio = f[[a, b, c]]
+        if np.all(np.isfinite(trio)) and np.all(trio != 0):
+            rise = abs(trio[2] - trio[0])
+            if rise > 0 and abs(trio[0] - 2 * trio[1] + trio[2]) <= 0.01 * rise:
+                fit += [a, b, c]
+    if fit:
+        slope, icpt = np.polyfit(xs[fit] - s0, f[fit], 1)
+        z = s0 - icpt / slope if slope != 0 else math.nan
+        if abs(z - s0) <= 4.0 * h:
+            eps = 3e-10 * size / dn
+            pz = np.array([z - eps, z + eps])
+            lp, sp = ray.at(pz)
+            has = _seg_sign(orc, w, k, lp, sp, ref)
+            if has[0] != has[1]:
+                return float(z), float(pz[0]), float(pz[1])
     delta = 1e-4 * scale / dn
     ss = s0 + delta * np.linspace(-1.0, 1.0, 33)
     lens, segs = ray.at(ss)
@@ -1176,11 +1204,13 @@ def _refine_vanishing(
         return _seg_sign(orc, w, k, lz, sz, ref) == first, sgn * _signed_segment(orc, lz, sz, w, k)
 
     v = sgn * _signed_segment(orc, lens, segs, w, k)
-    lo, hi, _ = _bisect_secant(
+    lo, hi, _, clean = _bisect_secant(
         seg_at, pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn, float(v[j]),
         float(v[j + 1]),
     )  # fmt: skip
     s = lo if first else hi
+    if clean:
+        return s, lo, hi
     # the tables round segments of ~1e-12 to zero, so the predicate can change at the edge
     # of a plateau ~1e-10 wide: where the segment crosses zero linearly (its values at
     # 1e-8 and 2e-8 beyond the plateau double), the point is that line's zero
