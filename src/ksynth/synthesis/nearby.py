@@ -1135,6 +1135,15 @@ def _seg_sign(orc: Any, w: int, slot: int, lens: Array, segs: Array, ref: float)
     return r > 0
 
 
+def _line(x: Array, y: Array) -> tuple[float, float]:
+    """Least-squares line ``y ≈ slope x + intercept`` through a few points (no SVD)."""
+    xm, ym = float(x.mean()), float(y.mean())
+    dx = x - xm
+    sxx = float(dx @ dx)
+    slope = float(dx @ (y - ym)) / sxx if sxx > 0 else 0.0
+    return slope, ym - slope * xm
+
+
 def _refine_vanishing(
     ray: _CFRay, s0: float, wa: int, wb: int, sa: Array, sb: Array, dn: float, scale: float,
     size: float,
@@ -1173,7 +1182,7 @@ def _refine_vanishing(
             if rise > 0 and abs(trio[0] - 2 * trio[1] + trio[2]) <= 0.01 * rise:
                 fit += [a, b, c]
     if fit:
-        slope, icpt = np.polyfit(xs[fit] - s0, f[fit], 1)
+        slope, icpt = _line(xs[fit] - s0, f[fit])
         z = s0 - icpt / slope if slope != 0 else math.nan
         if abs(z - s0) <= 4.0 * h:
             eps = 3e-10 * size / dn
@@ -1223,7 +1232,7 @@ def _refine_vanishing(
         if np.isfinite(f[a]) and np.isfinite(f[b]) and f[a] != 0 and 1.9 < f[b] / f[a] < 2.1:
             fit += [a, b]
     if fit:
-        slope, icpt = np.polyfit(xs[fit] - s, f[fit], 1)
+        slope, icpt = _line(xs[fit] - s, f[fit])
         z = s - icpt / slope if slope != 0 else math.nan
         if abs(z - s) <= h:
             s = float(z)
