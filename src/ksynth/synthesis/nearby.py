@@ -76,6 +76,8 @@ class _Sys:
     scale: float  # length unit: fastest point speed / fastest rotation rate
     # symmetries of the control set: (control permutation, reversed order, mirrored)
     symmetries: list[tuple[IntArray, bool, bool]] = field(default_factory=list)
+    # (speed, spin rate) of a differential drive: its optimal time is known in closed form
+    diff_drive: tuple[float, float] | None = None
 
 
 @dataclass
@@ -131,7 +133,9 @@ def _sys(system: System) -> _Sys:
     wmax = float(np.abs(tw[:, 2]).max())
     vmax = float(np.hypot(tw[:, 0], tw[:, 1]).max())
     scale = vmax / wmax if wmax > 0 and vmax > 0 else 1.0
-    s = _Sys(system, tw, cb, rot, cf, mod, frame, scale, _symmetries(tw))
+    from .balkcom_mason import diff_drive_rates
+
+    s = _Sys(system, tw, cb, rot, cf, mod, frame, scale, _symmetries(tw), diff_drive_rates(tw))
     if len(_SYSTEMS) >= 256:
         _SYSTEMS.clear()
     _SYSTEMS[id(system)] = (system, s)
@@ -740,12 +744,16 @@ def boundary_along(
         md = max(4.0, 2.0 * math.hypot(p0[0], p0[1]) / s.scale) * s.scale / dn
     if s.cf is not None:
         return _along_closed_form(s, st, d, gl, p0, d0, md)
-    return _along_generic(s, st, d, gl, p0, d0, md)
+    from .walk import along_generic
+
+    return along_generic(s, st, d, gl, p0, d0, md)
 
 
 # -- closed forms ------------------------------------------------------------------------
 #: Points per batch of the closed-form walk, and per round of its bisection (6 bits a round).
 _BATCH = 16
+#: Points per batch of the closed-form walk while its steps are bounded by a gap.
+_LONG_BATCH = 64
 _ROUND = 32
 
 
@@ -777,6 +785,16 @@ def _good(lens: Array, inside: NDArray[np.bool_]) -> NDArray[np.bool_]:
     return fin & (b.min(axis=1) > amin) & tie
 
 
+def _gap(lens: Array, inside: NDArray[np.bool_]) -> Array:
+    """The shortest competitor's length minus the tie class's shortest, per row (NaN where
+    either is missing): positive while the class is optimal, crossing zero on a cut."""
+    a = np.where(inside, lens, np.inf).min(axis=1)
+    b = np.where(inside, np.inf, lens).min(axis=1)
+    with np.errstate(invalid="ignore"):
+        g = b - a
+    return np.where(np.isfinite(g), g, np.nan)
+
+
 def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, int]:
     """Shrink ``[lo, hi]`` (``pred(lo)`` True, ``pred(hi)`` False) to width ``tol``.
 
@@ -801,6 +819,49 @@ def _bisect(pred: Any, lo: float, hi: float, tol: float) -> tuple[float, float, 
         else:
             lo = float(ss[-1])
     return lo, hi, used
+
+
+def _bisect_secant(
+    evalf: Any, pred: Any, lo: float, hi: float, tol: float, f_lo: float, f_hi: float
+) -> tuple[float, float, int, bool]:
+    """:func:`_bisect`, first narrowed by secant estimates of a function crossing zero.
+
+    ``evalf`` maps parameters ``(n,)`` to ``(ok, f)``: the predicate (True on ``lo``'s
+    side) and a value that is positive there and negative beyond, linear near the change
+    (NaN where unknown); ``f_lo``, ``f_hi`` are its values at the ends. Each round tests
+    two points at ``±δ`` about the secant estimate, ``δ`` shrinking quadratically while
+    the estimates are confirmed (the bracket halves at least); otherwise, or where ``f`` is
+    not a clean sign change, :func:`_bisect` finishes. Returns the bracket, the number
+    of points evaluated and whether the secant rounds alone reached ``tol`` with ``f``
+    nonzero at both ends.
+    """
+    used = 0
+    frac = 1e-3
+    for _ in range(8):
+        if hi - lo <= tol or not (f_lo > 0.0 > f_hi):  # (False for NaN)
+            break
+        width = hi - lo
+        x = lo + width * f_lo / (f_lo - f_hi)
+        dx = max(0.25 * tol, frac * width)
+        pts = np.array([x - dx, x + dx])
+        pts = pts[(pts > lo) & (pts < hi)]
+        if not len(pts):
+            break
+        ok, f = evalf(pts)
+        used += len(pts)
+        oks, fs = np.asarray(ok).tolist(), np.asarray(f).tolist()
+        for q, good, v in zip(pts.tolist(), oks, fs, strict=True):
+            if good:
+                lo, f_lo = q, v
+            else:
+                hi, f_hi = q, v
+                break
+        if hi - lo > 0.5 * width:
+            break
+        frac = max(frac * frac, 1e-12)
+    clean = hi - lo <= tol and f_lo > 0.0 > f_hi
+    lo, hi, more = _bisect(pred, lo, hi, tol)
+    return lo, hi, used + more, clean
 
 
 def _tie_class(lens_row: Array) -> NDArray[np.bool_]:
@@ -832,57 +893,95 @@ def _along_closed_form(
     h = h_max
     lo = 0.0
     hi = math.nan
-    prev_gap = None
+    prev_gap: float | None = None
+    f_lo = f_hi = math.nan
     while lo < md:
-        ss = np.minimum(lo + h * np.arange(1, _BATCH + 1), md)
+        # steps bounded by a gap: longer batches (the cost of a call is mostly its own)
+        nb = _BATCH if h >= h_max else _LONG_BATCH
+        ss = np.minimum(lo + h * np.arange(1, nb + 1), md)
         lens, _ = ray.at(ss)
         ok = _good(lens, inside)
         bad = np.flatnonzero(~ok)
         if len(bad):
             j = int(bad[0])
             hi = float(ss[j])
+            gaps = _gap(lens, inside)
+            f_hi = float(gaps[j])
             if j > 0:
                 lo = float(ss[j - 1])
+                f_lo = float(gaps[j - 1])
+            else:
+                f_lo = math.nan if prev_gap is None else prev_gap
             break
         # the next step: half the smallest gap to a competitor over its observed slope
         a = np.where(inside, lens, np.inf).min(axis=1)
         b = np.where(inside, np.inf, lens).min(axis=1)
         gap = b - a
         fin = np.isfinite(gap)
+        last = len(ss) - 1
         if fin.any():
             g = gap[fin]
             slope = float(np.abs(np.diff(g)).max() / h) if len(g) > 1 else 0.0
             if prev_gap is not None and math.isfinite(prev_gap):
                 slope = max(slope, abs(prev_gap - float(g[0])) / h)
             slope = max(slope, 2.0 * dn)
-            h = min(h_max, max(h_min, 0.5 * float(g[-1]) / slope))
-            prev_gap = float(g[-1])
+            if nb > _BATCH:
+                # a long batch keeps its points only while each one's gap is wider than
+                # the slope lets a step close (the step from it cannot cross)
+                with np.errstate(invalid="ignore"):
+                    short = np.flatnonzero(fin & (gap / slope < h) & (h > h_min))
+                if len(short):
+                    last = int(short[0])
+            gl_ = float(gap[last]) if fin[last] else float(g[-1])
+            h = min(h_max, max(h_min, 0.5 * gl_ / slope))
+            prev_gap = gl_
         else:
             h = h_max
-        lo = float(ss[-1])
+        lo = float(ss[last])
     if not math.isfinite(hi):
         return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
                         ray.evaluations, 0)  # fmt: skip
     tol = 1e-12 * size / max(dn, 1e-300)
-    lo, hi, _ = _bisect(pred, lo, hi, tol)
-    # the two sides at the point
-    la, sa = ray.at(np.array([lo]))
-    lb, sb = ray.at(np.array([hi]))
-    wa = int(np.argmin(np.where(inside, la[0], np.inf)))
-    wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
-    if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
-        wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
-    Ta, Tb = float(la[0, wa]), float(lb[0].min())
-    if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
-        kind = "jump"
-    else:
-        same = _same(_cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb]))
-        kind = "degenerate" if same else "cut"
+
+    def gap_at(ss: Array) -> tuple[NDArray[np.bool_], Array]:
+        lz = ray.at(ss)[0]
+        return _good(lz, inside), _gap(lz, inside)
+
+    # located first to 1e-9, where the kind is already decided (a cut's lengths differ by
+    # far less than JUMP_RTOL there, a vanishing segment is far below SAME_PATH_TOL); a
+    # degenerate point is then relocated on its vanishing segment, the others bisected on
+    lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, max(tol, 1e-9 * size / dn), f_lo, f_hi)
+    for final in (False, True):
+        # the two sides at the point
+        lab, sab = ray.at(np.array([lo, hi]))
+        la, sa, lb, sb = lab[:1], sab[:1], lab[1:], sab[1:]
+        wa = int(np.argmin(np.where(inside, la[0], np.inf)))
+        wb = int(np.argmin(np.where(inside, np.inf, lb[0])))
+        if not (lb[0, wb] <= lb[0].min() + MAP_TIE_TOL * (1.0 + lb[0].min())):  # pragma: no cover
+            wb = int(np.argmin(lb[0]))  # a word of the class left the tie: the class itself
+        Ta, Tb = float(la[0, wa]), float(lb[0].min())
+        if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)):
+            kind = "jump"
+        else:
+            same = _same(_cf_word(s, orc, wa, sa[0, wa]), _cf_word(s, orc, wb, sb[0, wb]))
+            kind = "degenerate" if same else "cut"
+        if final or kind == "degenerate" or hi - lo <= tol:
+            break
+        if kind == "jump":  # the gap is discontinuous: no secant
+            lo, hi, _ = _bisect(pred, lo, hi, tol)
+        else:
+            g = _gap(lab, inside)
+            lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
     s_star = 0.5 * (lo + hi)
     if kind == "degenerate":
-        s_star, lo, hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
-        la, sa = ray.at(np.array([lo]))
-        lb, sb = ray.at(np.array([hi]))
+        r_star, r_lo, r_hi = _refine_vanishing(ray, s_star, wa, wb, sa, sb, dn, s.scale, size)
+        if r_lo == r_hi:  # no bracket on the segment: the gap's, located to the end
+            g = _gap(np.concatenate([la, lb]), inside)
+            lo, hi, *_ = _bisect_secant(gap_at, pred, lo, hi, tol, float(g[0]), float(g[1]))
+            r_star = r_lo = r_hi = 0.5 * (lo + hi)
+        s_star, lo, hi = r_star, r_lo, r_hi
+        lab, sab = ray.at(np.array([lo, hi]))
+        la, sa, lb, sb = lab[:1], sab[:1], lab[1:], sab[1:]
         Ta, Tb = float(la[0, wa]), float(lb[0, wb])
     # side labels: the tie class beyond the point, far enough out that the tie tolerance
     # resolves it (on a degenerate curve the two sides' lengths agree to high order)
@@ -910,6 +1009,8 @@ def _along_closed_form(
     else:
         if kind == "degenerate":
             tangent = _vanishing_tangent(ray, orc, p_star, wa, sa[0, wa], s.scale)
+            if tangent is None:
+                tangent = _sided_vanishing_tangent(ray, orc, p_star, d0 / dn, wa, wb, s.scale)
         if tangent is None:
             tangent = _tangent_by_lines(ray, orc, p_star, d0, inside, kind, wa, wb, s.scale, size)
     if tangent is not None:
@@ -966,6 +1067,43 @@ def _vanishing_tangent(
     return np.array([-g[1], g[0]]) / np.linalg.norm(g)
 
 
+def _sided_vanishing_tangent(
+    ray: _CFRay, orc: Any, p: Array, u: Array, wa: int, wb: int, scale: float
+) -> Array | None:
+    """Tangent of a degenerate curve where :func:`_vanishing_tangent` has no stencil (the
+    start's word does not exist at the point, or the segment is born on the far side).
+
+    Central differences of the shortest segment of each side's word on a stencil of
+    radius ``h = 1e-6 ℓ`` centred ``3h`` into that side along the ray (``u``, the ray's
+    direction per unit length); the side whose segment is the shorter there (the one that
+    vanishes or is born at the curve) gives the gradient. None where neither side's word
+    exists on its whole stencil.
+    """
+    h = 1e-6 * scale
+    steps = np.array([[0, 0, 0], [1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]], float)
+    pts = np.concatenate([p + side * 3.0 * h * u + h * steps for side in (-1.0, 1.0)])
+    ray.evaluations += len(pts)
+    lens, segs = orc.lengths_segments(pts)
+    cnt = orc.slot_count(np.array([wa, wb]))
+    best: tuple[float, Array] | None = None
+    for i, w in enumerate((wa, wb)):
+        rows = slice(5 * i, 5 * i + 5)
+        if not np.isfinite(lens[5 * i, w]):
+            continue
+        seg0 = np.abs(segs[5 * i, w, : cnt[i]])
+        k = int(np.argmin(seg0))
+        v = _signed_segment(orc, lens[rows], segs[rows], w, k)
+        if not np.all(np.isfinite(v)):
+            continue
+        g = np.array([v[1] - v[2], v[3] - v[4]])
+        if np.any(g) and (best is None or seg0[k] < best[0]):
+            best = (float(seg0[k]), g)
+    if best is None:
+        return None
+    g = best[1]
+    return np.array([-g[1], g[0]]) / float(np.linalg.norm(g))
+
+
 def _goal_frame_mu(s: _Sys, p: Array, idx: NDArray[np.intp], dur: Array) -> Array:
     """PMP multiplier ``(k1, k2, c)`` (goal frame) of the path ``idx, dur`` from start ``p``.
 
@@ -997,6 +1135,15 @@ def _seg_sign(orc: Any, w: int, slot: int, lens: Array, segs: Array, ref: float)
     return r > 0
 
 
+def _line(x: Array, y: Array) -> tuple[float, float]:
+    """Least-squares line ``y ≈ slope x + intercept`` through a few points (no SVD)."""
+    xm, ym = float(x.mean()), float(y.mean())
+    dx = x - xm
+    sxx = float(dx @ dx)
+    slope = float(dx @ (y - ym)) / sxx if sxx > 0 else 0.0
+    return slope, ym - slope * xm
+
+
 def _refine_vanishing(
     ray: _CFRay, s0: float, wa: int, wb: int, sa: Array, sb: Array, dn: float, scale: float,
     size: float,
@@ -1018,6 +1165,32 @@ def _refine_vanishing(
     _, w, k, ref = best
     if ref == 0.0:
         return s0, s0, s0
+    # near a transversal crossing the segment's signed duration is a line: its zero from
+    # three points 1e-8, 2e-8, 3e-8 each side of s0 (a side counts where its second
+    # difference is below 1 % of its rise: not a square-root end), confirmed by the
+    # segment existing on one side of it and not the other 3e-10 away (the tables round
+    # segments of ~1e-12 to zero, a plateau ~1e-10 wide)
+    h = 1e-8 * scale / dn
+    xs = s0 + h * np.array([-3.0, -2.0, -1.0, 1.0, 2.0, 3.0])
+    lz, sz = ray.at(xs)
+    f = _signed_segment(orc, lz, sz, w, k)
+    fit: list[int] = []
+    for a, b, c in ((2, 1, 0), (3, 4, 5)):
+        trio = f[[a, b, c]]
+        if np.all(np.isfinite(trio)) and np.all(trio != 0):
+            rise = abs(trio[2] - trio[0])
+            if rise > 0 and abs(trio[0] - 2 * trio[1] + trio[2]) <= 0.01 * rise:
+                fit += [a, b, c]
+    if fit:
+        slope, icpt = _line(xs[fit] - s0, f[fit])
+        z = s0 - icpt / slope if slope != 0 else math.nan
+        if abs(z - s0) <= 4.0 * h:
+            eps = 3e-10 * size / dn
+            pz = np.array([z - eps, z + eps])
+            lp, sp = ray.at(pz)
+            has = _seg_sign(orc, w, k, lp, sp, ref)
+            if has[0] != has[1]:
+                return float(z), float(pz[0]), float(pz[1])
     delta = 1e-4 * scale / dn
     ss = s0 + delta * np.linspace(-1.0, 1.0, 33)
     lens, segs = ray.at(ss)
@@ -1032,8 +1205,38 @@ def _refine_vanishing(
         lz, sz = ray.at(x)
         return _seg_sign(orc, w, k, lz, sz, ref) == first
 
-    lo, hi, _ = _bisect(pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn)
-    return (lo if first else hi), lo, hi
+    # the segment's signed duration, positive on the bracket's low side
+    sgn = math.copysign(1.0, ref) * (1.0 if first else -1.0)
+
+    def seg_at(x: Array) -> tuple[NDArray[np.bool_], Array]:
+        lz, sz = ray.at(x)
+        return _seg_sign(orc, w, k, lz, sz, ref) == first, sgn * _signed_segment(orc, lz, sz, w, k)
+
+    v = sgn * _signed_segment(orc, lens, segs, w, k)
+    lo, hi, _, clean = _bisect_secant(
+        seg_at, pred, float(ss[j]), float(ss[j + 1]), 1e-13 * size / dn, float(v[j]),
+        float(v[j + 1]),
+    )  # fmt: skip
+    s = lo if first else hi
+    if clean:
+        return s, lo, hi
+    # the tables round segments of ~1e-12 to zero, so the predicate can change at the edge
+    # of a plateau ~1e-10 wide: where the segment crosses zero linearly (its values at
+    # 1e-8 and 2e-8 beyond the plateau double), the point is that line's zero
+    h = 1e-8 * scale / dn
+    xs = s + h * np.array([-2.0, -1.0, 1.0, 2.0])
+    lz, sz = ray.at(xs)
+    f = _signed_segment(orc, lz, sz, w, k)
+    fit = []
+    for a, b in ((1, 0), (2, 3)):  # (nearer, farther) on each side
+        if np.isfinite(f[a]) and np.isfinite(f[b]) and f[a] != 0 and 1.9 < f[b] / f[a] < 2.1:
+            fit += [a, b]
+    if fit:
+        slope, icpt = _line(xs[fit] - s, f[fit])
+        z = s - icpt / slope if slope != 0 else math.nan
+        if abs(z - s) <= h:
+            s = float(z)
+    return s, lo, hi
 
 
 def _tangent_by_lines(
@@ -1090,115 +1293,6 @@ def _crossings_tangent(
     return t / nt if nt > 0 else None
 
 
-# -- systems without a closed form -------------------------------------------------------
-#: Tolerances of the generic walk (tighter than :func:`nearby`'s, so that the point where
-#: a segment vanishes or a control starts to exceed ``H`` is located to ~1e-11).
-_WALK_SEG = 1e-12
-_WALK_MARGIN = 1e-10
-_WALK_LAG = 1e-8
-
-
-class _GenRay:
-    """Newton continuation of words along a ray in the goal frame (internal)."""
-
-    def __init__(self, s: _Sys, p0: Array, d0: Array):
-        self.s, self.p0, self.d0 = s, p0, d0
-        self.evaluations = 0
-        self.searches = 0
-
-    def goal(self, sv: float) -> tuple[float, float, float]:
-        """The goal (the origin) seen from the start ``p(sv)``: ``p(sv)⁻¹``."""
-        p = self.p0 + sv * self.d0
-        return _relative((float(p[0]), float(p[1]), float(p[2])), (0.0, 0.0, 0.0))
-
-    def cont(self, w: _Word, sv: float) -> tuple[_Word, Array, bool]:
-        """``w`` continued to ``p(sv)``; whether it converged with every segment > 0 and
-        satisfies the maximum condition."""
-        g = self.goal(sv)
-        nw, out = _continue(self.s, w, g)
-        self.evaluations += 1
-        ok = (
-            _converged(out, g)
-            and out[4] > _WALK_SEG * (1.0 + out[3])
-            and (nw.n < 3 or (out[1] <= _WALK_MARGIN and out[2] <= _WALK_LAG))
-        )
-        return nw, out, ok
-
-    def search(self, sv: float, bound: float | None = None) -> tuple[Path, _Word]:
-        """The full certified search from ``p(sv)``; with ``bound`` (a length some path
-        attains there) first within that time bound, which prunes the search."""
-        from ..solve import SearchFailedError, shortest_path
-
-        p = self.p0 + sv * self.d0
-        self.searches += 1
-        path = None
-        if bound is not None:
-            try:
-                path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0), max_length=bound)
-            except SearchFailedError:
-                path = None
-        if path is None:
-            path = shortest_path(self.s.system, p, (0.0, 0.0, 0.0))
-        return path, _word_of(self.s, path)
-
-
-def _follow(
-    ray: _GenRay, w: _Word, s0: float, s1: float, rivals: list[tuple[float, _Word]]
-) -> tuple[float, float, _Word, list[tuple[float, _Word]]]:
-    """Follow ``w`` from ``s0`` (where it holds) towards ``s1`` until it fails or a rival
-    is shorter. Returns ``(lo, hi, state at lo, states)``: ``hi = nan`` if it held to
-    ``s1``, else ``[lo, hi]`` brackets the change to ~1e-12 of the ray's scale. ``rivals``
-    are ``(s, word state)`` of other words, continued along (dropped when they fail)."""
-    span = s1 - s0
-    h = span / 16.0
-    cur, at = w, s0
-    states = [(s0, w)]
-    riv = list(rivals)
-
-    def holds(sv: float, base: _Word) -> tuple[bool, _Word, list[tuple[float, _Word]]]:
-        nw, out, ok = ray.cont(base, sv)
-        if not ok:
-            return False, nw, riv
-        T = float(out[3])
-        keep = []
-        for _rs, rw in riv:
-            cw, co, cok = ray.cont(rw, sv)
-            if cok:
-                keep.append((sv, cw))
-                if co[3] < T - MAP_TIE_TOL * (1.0 + T):
-                    return False, nw, riv
-        return True, nw, keep
-
-    tol = 1e-12 * (abs(s0) + abs(s1) + 1.0)
-    while True:
-        nxt = s0 + min(abs(at - s0) + abs(h), abs(span)) * (1 if span > 0 else -1)
-        ok, nw, keep = holds(nxt, cur)
-        if ok:
-            cur, at, riv = nw, nxt, keep
-            states.append((at, cur))
-            if nxt == s1:
-                return at, math.nan, cur, states
-            h = min(2.0 * h, span / 4.0)
-            continue
-        # bisect [at, nxt]: the state moves with the good end
-        lo, hi = at, nxt
-        while abs(hi - lo) > tol:
-            mid = 0.5 * (lo + hi)
-            ok, nw, keep = holds(mid, cur)
-            if ok:
-                lo, cur, riv = mid, nw, keep
-                states.append((lo, cur))
-            else:
-                hi = mid
-        # a change, or only Newton's reach (then the tiny step converges): go on
-        ok, nw, keep = holds(hi, cur)
-        if not ok:
-            return lo, hi, cur, states
-        cur, at, riv = nw, hi, keep
-        states.append((at, cur))
-        h = max(abs(h) / 8.0, 1e-9 * abs(span))
-
-
 def _same(a: _Word, b: _Word) -> bool:
     from .oracle import SAME_PATH_TOL
 
@@ -1207,130 +1301,3 @@ def _same(a: _Word, b: _Word) -> bool:
     return bool(
         len(wa) == len(wb) and np.all(wa == wb) and np.all(np.abs(da - db) <= SAME_PATH_TOL)
     )
-
-
-def _generic_vanishing_tangent(
-    ray: _GenRay, wa: _Word, lo: float, wb: _Word, hi: float, h: float
-) -> Array | None:
-    """Tangent of a degenerate curve of a system without a closed form: perpendicular to
-    the gradient of the vanishing segment's duration, by differences of Newton
-    continuations on the side where the segment exists (side a's word at ``lo`` when its
-    shortest segment vanishes there, else side b's word at ``hi``, where a segment is born).
-    """
-    wa_min, wb_min = float(wa.dur.min()), float(wb.dur.min()) if wb.n else math.inf
-    w, at, back = (wa, lo, -1.0) if wa_min <= wb_min else (wb, hi, 1.0)
-    k = int(np.argmin(w.dur))
-    u = ray.d0[:2] / (np.linalg.norm(ray.d0[:2]) or 1.0)
-    if not np.any(ray.d0[:2]):
-        u = np.array([1.0, 0.0])
-    nrm = np.array([-u[1], u[0]])
-    delta = 1e-5 * h * max(float(np.linalg.norm(ray.d0)), 1e-300)
-    base = ray.p0 + at * ray.d0
-    vals = []
-    for off in (back * delta * u, back * delta * u + delta * nrm, back * delta * u - delta * nrm):
-        q = base + np.array([off[0], off[1], 0.0])
-        g = _relative((float(q[0]), float(q[1]), float(q[2])), (0.0, 0.0, 0.0))
-        nw, out = _continue(ray.s, w, g)
-        ray.evaluations += 1
-        if not _converged(out, g):
-            return None
-        vals.append(float(nw.dur[k]))
-    dn_ = (vals[1] - vals[2]) / (2.0 * delta)
-    du_ = back * (vals[0] - float(w.dur[k])) / delta
-    grad = du_ * u + dn_ * nrm
-    if not np.all(np.isfinite(grad)) or not np.any(grad):
-        return None
-    return np.array([-grad[1], grad[0]]) / float(np.linalg.norm(grad))
-
-
-def _along_generic(
-    s: _Sys, st: Array, d: Array, gl: Array, p0: Array, d0: Array, md: float
-) -> Boundary:
-    from .curves import JUMP_RTOL, MIN_NORMAL
-
-    ray = _GenRay(s, p0, d0)
-    _, A = ray.search(0.0)
-    lo, hi, wlo, states = _follow(ray, A, 0.0, md, [])
-    # a word never met: the full search at the end of the walk
-    end = lo if math.isfinite(hi) else md
-    wend = wlo
-    # (the continued word reaches the goal from there: its length bounds the search)
-    _, B = ray.search(end, float(wend.dur.sum()) * (1.0 + 1e-6) + 1e-9 * s.scale)
-    Tend = float(wend.dur.sum())
-    Tb = float(B.dur.sum())
-    cut_from_b = False
-    if Tb < Tend - 1e-9 * (1.0 + Tend) and not _same(B, wend):
-        # follow B back towards the start until it is no longer the shorter one
-        def cmp_at(sv: float, bw: _Word) -> tuple[bool, _Word]:
-            nb, ob, okb = ray.cont(bw, sv)
-            if not okb:
-                return False, nb
-            base = min(states, key=lambda t: abs(t[0] - sv))[1]
-            _na, oa, oka = ray.cont(base, sv)
-            return (not oka) or ob[3] < oa[3], nb
-
-        b_lo, b_hi, bcur = end, 0.0, B  # b_lo: B shorter there; b_hi: not (or at 0)
-        step = end / 16.0
-        at = end
-        found_hi = False
-        while at > 0.0:
-            nxt = max(0.0, at - step)
-            ok, nb = cmp_at(nxt, bcur)
-            if ok:
-                at, bcur = nxt, nb
-                step = min(2.0 * step, end / 4.0)
-                continue
-            b_lo, b_hi, found_hi = at, nxt, True
-            break
-        if found_hi:
-            tol = 1e-12 * (abs(end) + 1.0)
-            while abs(b_lo - b_hi) > tol:
-                mid = 0.5 * (b_lo + b_hi)
-                ok, nb = cmp_at(mid, bcur)
-                if ok:
-                    b_lo, bcur = mid, nb
-                else:
-                    b_hi = mid
-            lo, hi = b_hi, b_lo
-            wlo = min(states, key=lambda t: abs(t[0] - lo))[1]
-            wlo, _, _ = ray.cont(wlo, lo)
-            cut_from_b = True
-            wb_state = bcur
-    if not math.isfinite(hi):
-        return Boundary(False, math.nan, None, None, None, None, None, None, None, md,
-                        ray.evaluations, ray.searches)  # fmt: skip
-    dn = float(np.linalg.norm(d0[:2]) + abs(d0[2]) * s.scale)
-    if not cut_from_b:
-        eps = 1e-7 * s.scale / dn
-        # beyond the point the optimum is near the start's word's length unless it jumps
-        # up; a bound that proves too small costs one more (unbounded) search
-        _, wb_state = ray.search(hi + eps, float(wlo.dur.sum()) * (1.0 + 1e-3) + 1e-3 * s.scale)
-        # bring it back to hi where it continues (the limit from beyond)
-        back, ob, _ = ray.cont(wb_state, hi)
-        if _converged(ob, ray.goal(hi)):
-            wb_state = back
-    s_star = 0.5 * (lo + hi)
-    Ta = float(wlo.dur.sum())
-    Tb = float(wb_state.dur.sum())
-    if abs(Ta - Tb) > JUMP_RTOL * (1.0 + min(Ta, Tb)) + 1e-6 * s.scale:
-        kind = "jump"
-    elif _same(wlo, wb_state):
-        kind = "degenerate"
-    else:
-        kind = "cut"
-    pa = p0 + lo * d0
-    pb = p0 + hi * d0
-    mua = _mu_to_goal_frame(wlo.mu, pa)
-    mub = _mu_to_goal_frame(wb_state.mu, pb)
-    tangent = None
-    dk = mua[:2] - mub[:2]
-    if kind == "cut" and np.all(np.isfinite(dk)) and np.linalg.norm(dk) >= MIN_NORMAL:
-        tangent = _from_goal_frame_vec(np.array([-dk[1], dk[0]]) / np.linalg.norm(dk), gl)
-    elif kind == "degenerate":
-        t = _generic_vanishing_tangent(ray, wlo, lo, wb_state, hi, s.scale / dn)
-        tangent = None if t is None else _from_goal_frame_vec(t, gl)
-    name_a, name_b = _word_name(s, wlo.word), _word_name(s, wb_state.word)
-    return Boundary(
-        True, float(s_star), st + s_star * d, kind, (frozenset({name_a}), frozenset({name_b})),
-        (name_a, name_b), tangent, (Ta, Tb), (mua, mub), md, ray.evaluations, ray.searches,
-    )  # fmt: skip
