@@ -21,7 +21,7 @@ def _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):  # pragma: no cover - co
     )
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def batch_multipliers(start, controls, durations, twists, mu, residual):  # pragma: no cover
     """``A μ = 1`` per path, rows = spatial twists of the active segments (references §2.3).
 
@@ -41,7 +41,7 @@ def batch_multipliers(start, controls, durations, twists, mu, residual):  # prag
             _one(start[i], controls[i], durations[i], twists, mu[i], residual, i, rows, g, hv)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def closed_form_cells(
     starts, lens, segs, table, twists, tie_tol, word, best, rep, tied, mu
 ):  # pragma: no cover - compiled
