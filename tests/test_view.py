@@ -22,6 +22,7 @@ import pytest
 
 pytest.importorskip("plotly")
 
+import ksynth
 from ksynth import dubins, synthesis, systems
 from ksynth.cli import main
 from ksynth.errors import (
@@ -273,6 +274,70 @@ def test_cli_view_stored_map(tmp_path, maps):
     assert main(["view", store, "--theta", "1", "--out", str(out)]) == 2
 
 
+def _atlas_of(maps):
+    import xarray as xr
+
+    from ksynth.synthesis.io import to_xarray
+
+    # the layout of SynthesisMap.to_xarray() with theta as a coordinate: concatenated along
+    # theta it is an atlas (the atlas stores no curves)
+    return xr.concat([to_xarray(m, curves=False) for m in maps], "theta")
+
+
+def test_atlas_gives_one_slice_per_theta(maps, tmp_path):
+    pytest.importorskip("xarray")
+    out = to_html(_atlas_of(maps), tmp_path / "atlas.html")
+    got = _data(out.read_text(encoding="utf-8"))["slices"]
+    assert [s["theta"] for s in got] == [m.theta for m in maps]
+    for s, m in zip(got, maps, strict=True):
+        np.testing.assert_array_equal(_decode(s["length"]), m.length)
+
+
+def test_cli_view_stored_atlas_shows_every_slice(tmp_path, maps):
+    pytest.importorskip("zarr")
+    store = str(tmp_path / "atlas.zarr")
+    _atlas_of(maps).to_zarr(store, mode="w")
+    out = tmp_path / "atlas.html"
+    assert main(["view", store, "--out", str(out)]) == 0
+    got = _data(out.read_text(encoding="utf-8"))["slices"]
+    assert [s["theta"] for s in got] == [m.theta for m in maps]
+    np.testing.assert_array_equal(_decode(got[-1]["length"]), maps[-1].length)
+
+
+def _flown_airplane_path():
+    from ksynth import Path
+
+    plane = systems.airplane()
+    u = {c.name: c for c in plane.controls}
+    return Path(plane, np.eye(4), [(u["U"], 0.4), (u["S"], 1.1), (u["R"], 0.7), (u["D"], 0.3)])
+
+
+def test_path_figure_follows_the_exact_flow(tmp_path):
+    from ksynth.view import path_figure, path_to_html
+
+    path = _flown_airplane_path()
+    fig = path_figure(path)
+    segs = [t for t in fig.data if str(t.name).startswith("control ")]
+    assert [t.name for t in segs] == [f"control {c.name}" for c, _ in path.segments]
+    # each segment's line runs from its switching pose to the next (exact flow, se3)
+    poses = np.concatenate([path.poses(), path.end()[None]])
+    for k, t in enumerate(segs):
+        np.testing.assert_allclose([t.x[0], t.y[0], t.z[0]], poses[k][:3, 3], atol=1e-12)
+        np.testing.assert_allclose([t.x[-1], t.y[-1], t.z[-1]], poses[k + 1][:3, 3], atol=1e-9)
+    out = path_to_html(path, tmp_path / "air.html")
+    text = out.read_text(encoding="utf-8")
+    tags = re.findall(r"<(?:script|link|img|iframe)\b[^>]*>", text, re.I)
+    assert tags and not any(re.search(r"\b(?:src|href)\s*=", t, re.I) for t in tags)
+    with pytest.raises(ksynth.errors.DimensionMismatchError):
+        path_figure(ksynth.dubins.shortest_path((0, 0, 0), (2, 1, 0)))
+
+
+def test_cli_path_html_spatial_only(tmp_path, capsys):
+    assert main(["path", "dubins", "--start", "0", "0", "0", "--goal", "1", "1", "0",
+                 "--html", str(tmp_path / "p.html")]) == 2  # fmt: skip
+    assert "spatial" in capsys.readouterr().err
+
+
 # -- a real browser ------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def browser():
@@ -434,3 +499,30 @@ def test_figure_colours_do_not_collide():
         c.upper() for c in CONTROL_COLOURS
     ]
     assert not (set(paths) & regions) and not (set(paths) & curves)
+
+
+def test_browser_path_3d_page(browser, tmp_path):
+    # the 3-D path page loads offline, draws a WebGL scene, and its traces end at the path's end
+    from ksynth.view import path_to_html
+
+    path = _flown_airplane_path()
+    page = path_to_html(path, tmp_path / "air.html")
+    tab = browser.new_page(viewport={"width": 900, "height": 700})
+    problems: list[str] = []
+    tab.on("console", lambda msg: problems.append(msg.text) if msg.type == "error" else None)
+    tab.on("pageerror", lambda exc: problems.append(f"page error: {exc}"))
+    tab.on("request", lambda req: None if req.url.startswith(("file:", "data:", "blob:"))
+           else problems.append(f"network request {req.url}"))  # fmt: skip
+    tab.goto(page.as_uri())
+    tab.wait_for_function("document.querySelector('.js-plotly-plot') && window.Plotly")
+    last = tab.evaluate(
+        """() => { const gd = document.querySelector('.js-plotly-plot');
+                   const t = gd._fullData.filter(d => String(d.name).startsWith('control '));
+                   const e = t[t.length - 1]; const n = e.x.length - 1;
+                   return [e.x[n], e.y[n], e.z[n], gd._fullLayout.scene !== undefined]; }"""
+    )
+    tab.screenshot(path=str(tmp_path / "air.png"))
+    tab.close()
+    np.testing.assert_allclose(last[:3], path.end()[:3, 3], atol=1e-9)
+    assert last[3]
+    assert not problems, problems

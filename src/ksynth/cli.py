@@ -94,7 +94,12 @@ def _cmd_path(args: argparse.Namespace) -> int:
     if (args.name is None) == (args.system_file is None):
         raise UnknownControlError("give a SYSTEM name or --system FILE (one of the two)")
     _writable(args.plot, "--plot")
+    _writable(args.html, "--html")
     system = _system(args.name or args.system_file, args.radius)
+    if args.html and system.dim != 3:
+        from .errors import DimensionMismatchError
+
+        raise DimensionMismatchError("--html draws spatial paths in 3-D; use --plot for planar ones")
     path = _solve(system, args.start, args.goal, args.method, args.free_orientation)
     if args.json:
         print(path.to_json(indent=2))
@@ -128,6 +133,10 @@ def _cmd_path(args: argparse.Namespace) -> int:
         ax.set_title(f"{system.name}: {path.word}, length {path.length:.6g}")
         ax.figure.savefig(args.plot, dpi=110, bbox_inches="tight")
         print(f"wrote {args.plot}", file=sys.stderr)
+    if args.html:
+        from .view import path_to_html
+
+        print(f"wrote {path_to_html(path, args.html)}", file=sys.stderr)
     return 0
 
 
@@ -437,6 +446,19 @@ def _view_thetas(args: argparse.Namespace) -> list[float]:
     return list(args.theta) if args.theta else [0.0]
 
 
+def _slice_count(store: str) -> int:
+    """Slices (θ values) of a stored map or atlas: 1 for a single map."""
+    import xarray as xr
+
+    p = FsPath(store)
+    if p.is_dir():
+        ds = xr.open_zarr(p, consolidated=(p / ".zmetadata").exists())
+    else:
+        ds = xr.open_dataset(p)
+    with ds:
+        return int(ds.sizes.get("theta", 1))
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     from .errors import DomainError
 
@@ -463,8 +485,9 @@ def _cmd_view(args: argparse.Namespace) -> int:
             if not FsPath(s).exists():
                 raise FileFormatError(f"stored map {s!r} does not exist")
             try:
-                maps.append(read(s))
-            except ValueError as exc:
+                for k in range(_slice_count(s)):  # an atlas store: every slice
+                    maps.append(read(s, theta_index=k))
+            except (ValueError, KeyError, OSError) as exc:
                 raise FileFormatError(f"{s!r} is not a ksynth synthesis map: {exc}") from exc
     else:
         from .synthesis import synthesis
@@ -547,6 +570,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the Path as JSON (Path.from_dict)")
     p.add_argument("--plot", metavar="FILE", help="draw the path with its turning circles")
+    p.add_argument("--html", metavar="FILE",
+                   help="a spatial path: an interactive 3-D page (plotly, self-contained)")  # fmt: skip
     p.set_defaults(func=_cmd_path)
 
     p = _sub(sub, "certify", "check a path (JSON) against the PMP necessary conditions",
@@ -646,7 +671,7 @@ def build_parser() -> argparse.ArgumentParser:
              "ksynth view reeds-shepp --theta 0 0.5 1 --radius 0.5 --out rs.html",
              "ksynth synthesis dubins --theta 1 --data map.zarr && ksynth view map.zarr --out m.html")  # fmt: skip
     p.add_argument("source", metavar="SYSTEM|MAP", nargs="+",
-                   help=_SYSTEM_HELP + "; or stored maps (.zarr/.nc from `ksynth synthesis --data`)")  # fmt: skip
+                   help=_SYSTEM_HELP + "; or stored maps or atlases (.zarr/.nc from `ksynth synthesis --data` or `ksynth atlas --out`: every slice)")  # fmt: skip
     g = p.add_mutually_exclusive_group()
     g.add_argument("--theta", type=float, nargs="+", metavar="T",
                    help="start headings of the slices (rad; default 0)")  # fmt: skip
