@@ -238,8 +238,6 @@ def _spatial_slice(system: Any, args: argparse.Namespace, t0: float) -> int:
     from .synthesis import STATUS
     from .synthesis.spatial import spatial_synthesis
 
-    if args.data:
-        raise DomainError("--data is not available for spatial slices yet; use --out")
     res = 41 if args.resolution_given is None else args.resolution_given
     s = spatial_synthesis(system, plane=args.plane, extent=args.extent, resolution=res,
                           orientation=args.orientation, free_orientation=args.free_orientation,
@@ -259,6 +257,12 @@ def _spatial_slice(system: Any, args: argparse.Namespace, t0: float) -> int:
         ax = s.plot()
         ax.figure.savefig(args.out, dpi=110, bbox_inches="tight")
         print(f"wrote {args.out}")
+    if args.data:
+        try:
+            from .synthesis.spatial_io import write
+        except ImportError as exc:  # xarray missing
+            raise DomainError(f"{exc}; install the data extra: pip install 'ksynth[data]'") from exc
+        print(f"wrote {write(s, args.data)}")
     return 0
 
 

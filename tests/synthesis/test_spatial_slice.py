@@ -84,3 +84,42 @@ def test_cli_maps_a_spatial_plane(tmp_path: Any, capsys: Any) -> None:
     assert rc == 0 and out.stat().st_size > 0
     text = capsys.readouterr().out
     assert "starts on the xy plane, 5 x 5 nodes" in text and "ok            25 nodes" in text
+
+
+@pytest.mark.parametrize("suffix", [".zarr", ".nc"])
+def test_stored_slice_round_trips(tmp_path: Any, suffix: str) -> None:
+    pytest.importorskip("xarray")
+    from ksynth.synthesis.spatial_io import read
+
+    U = _embed(systems.dubins())
+    s = spatial_synthesis(U, plane="xy", extent=(-2, 2, -2, 2), resolution=(5, 4),
+                          orientation=(0, 0, 0.4), verify="boundary")  # fmt: skip
+    f = tmp_path / f"slice{suffix}"
+    s.write(str(f))
+    r = read(f)
+    assert (r.plane, r.free_orientation, r.words, r.searches) == (
+        s.plane, s.free_orientation, s.words, s.searches)  # fmt: skip
+    assert r.system.controls == s.system.controls
+    for name in ("orientation", "x", "y", "word", "length", "infimum", "status", "durations", "mu"):
+        np.testing.assert_array_equal(getattr(r, name), getattr(s, name), err_msg=name)
+    # the read slice's paths are the computed ones and reach the goal
+    p = r.path(1, 2)
+    np.testing.assert_allclose(p.end(), np.eye(4), atol=1e-9)
+    assert p.length == pytest.approx(s.length[1, 2], rel=1e-12)
+
+
+def test_cli_spatial_data(tmp_path: Any) -> None:
+    pytest.importorskip("xarray")
+    import json
+
+    from ksynth.cli import main
+    from ksynth.synthesis.spatial_io import read
+
+    f = tmp_path / "car3d.json"
+    f.write_text(json.dumps(_embed(systems.dubins()).to_dict()))
+    store = tmp_path / "slice.zarr"
+    rc = main(["synthesis", str(f), "--plane", "xy", "--extent", "-2", "2", "-2", "2",
+               "--resolution", "3", "--data", str(store)])  # fmt: skip
+    assert rc == 0
+    s = read(store)
+    assert s.length.shape == (3, 3) and np.all(np.isfinite(s.length))

@@ -93,6 +93,19 @@ class SpatialSlice:
     mu: Array = field(repr=False)
     searches: int = 0
 
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset`` (needs xarray); see :mod:`ksynth.synthesis.spatial_io`."""
+        from .spatial_io import to_xarray
+
+        return to_xarray(self)
+
+    def write(self, path: str) -> None:
+        """Write the slice to a zarr store (``.zarr``) or a netCDF file (needs xarray);
+        :func:`ksynth.synthesis.spatial_io.read` reads it back."""
+        from .spatial_io import write
+
+        write(self, path)
+
     def start(self, j: int, i: int) -> Array:
         """The start pose (goal frame, 4×4) of node ``(j, i)``."""
         a, b = PLANES[self.plane]
