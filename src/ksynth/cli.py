@@ -99,7 +99,9 @@ def _cmd_path(args: argparse.Namespace) -> int:
     if args.html and system.dim != 3:
         from .errors import DimensionMismatchError
 
-        raise DimensionMismatchError("--html draws spatial paths in 3-D; use --plot for planar ones")
+        raise DimensionMismatchError(
+            "--html draws spatial paths in 3-D; use --plot for planar ones"
+        )
     path = _solve(system, args.start, args.goal, args.method, args.free_orientation)
     if args.json:
         print(path.to_json(indent=2))
