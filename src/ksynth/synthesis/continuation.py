@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -137,36 +138,58 @@ class _Polisher:
         )
         self.kmax = kmax
         self.system = system
+        # verdicts of _certify_short by (word, durations' bytes)
+        self._short: dict[tuple[tuple[int, ...], bytes], bool] = {}
 
     def run(
         self, words: list[tuple[int, ...]], dur: Array, mu: Array, goals: Array
     ) -> tuple[Array, Array, NDArray[np.bool_]]:
         """Polish each ``(word, dur, mu)`` towards its goal; return ``dur, mu, ok``."""
-        polish_batch = load("continuation").polish_batch
-
         p = len(words)
         wa = np.full((p, self.kmax), 0, dtype=np.int64)
         nseg = np.zeros(p, dtype=np.int64)
         for r, w in enumerate(words):
             wa[r, : len(w)] = w
             nseg[r] = len(w)
+        return self.run_arrays(wa, nseg, dur, mu, goals)
+
+    def run_arrays(
+        self, wa: NDArray[np.int64], nseg: NDArray[np.int64], dur: Array, mu: Array, goals: Array
+    ) -> tuple[Array, Array, NDArray[np.bool_]]:
+        """:meth:`run` on words given as rows ``wa (p, kmax)`` of control indices (the first
+        ``nseg (p,)`` of each row are the word's letters)."""
+        polish_batch = load("continuation").polish_batch
+
+        p = len(nseg)
         d = np.ascontiguousarray(dur, dtype=np.float64).copy()
         m = np.ascontiguousarray(mu, dtype=np.float64).copy()
+        g = np.ascontiguousarray(goals, dtype=np.float64)
         res = np.empty(p)
         margin = np.empty(p)
         lag = np.empty(p)
-        polish_batch(self.tw, self.cb, self.rot, wa, nseg, d, m, np.ascontiguousarray(goals),
-                     self.maxit, res, margin, lag)  # fmt: skip
-        scale = 1.0 + np.abs(goals[:, :2]).max(axis=1)
+        polish_batch(self.tw, self.cb, self.rot, np.ascontiguousarray(wa, dtype=np.int64),
+                     np.ascontiguousarray(nseg, dtype=np.int64), d, m, g, self.maxit, res,
+                     margin, lag)  # fmt: skip
+        scale = 1.0 + np.abs(g[:, :2]).max(axis=1) if p else np.zeros(0)
         ok = (res <= RESIDUAL_TOL * scale) & np.all(d >= 0, axis=1)
         full = nseg >= 3
         ok &= ~full | ((margin <= MARGIN_TOL) & (lag <= LAGRANGE_TOL))
         # one or two segments: the multiplier is a family; certify exactly
         for q in np.flatnonzero(ok & ~full & (nseg > 0)).tolist():
-            ok[q] = self._certify_short(words[q], d[q, : nseg[q]], goals[q])
+            k = int(nseg[q])
+            ok[q] = self._certify_short(tuple(wa[q, :k].tolist()), d[q, :k], g[q])
         return d, m, ok
 
     def _certify_short(self, word: tuple[int, ...], dur: Array, goal: Array) -> bool:
+        """The exact certificate of a one- or two-segment path (memoised: the same word and
+        durations give the same path, so the same verdict)."""
+        key = (word, dur.tobytes())
+        got = self._short.get(key)
+        if got is None:
+            got = self._short[key] = self._certify_path(word, dur)
+        return got
+
+    def _certify_path(self, word: tuple[int, ...], dur: Array) -> bool:
         from ..pmp import certify
 
         path = Path(
@@ -734,41 +757,95 @@ class ContinuationOracle:
         j = np.clip(np.rint((sy - self.y[0]) / self.dy), 0, len(self.y) - 1).astype(np.intp)
         return np.where(fin, j, -10), i
 
-    def lengths_segments(self, starts: Array) -> tuple[Array, Array]:
+    @cached_property
+    def _window(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """The words solved around each node and the node each is continued from.
+
+        ``wid[f, e]`` and ``src[f, e]`` (``(ny * nx, 9)``, -1 padded) for flat node ``f``:
+        the distinct words of the 3 × 3 window of nodes around it, each with the first node
+        of the window (order: centre row, below, above; in each, centre, left, right) that
+        holds it.
+        """
+        word = self.solved.word
+        ny, nx = word.shape
+        wid = np.full((ny, nx, 9), -1, dtype=np.intp)
+        src = np.full((ny, nx, 9), -1, dtype=np.intp)
+        pad = np.pad(word, 1, constant_values=-1)
+        flat = np.pad(np.arange(ny * nx).reshape(ny, nx), 1, constant_values=-1)
+        e = 0
+        for dj in (0, -1, 1):
+            for di in (0, -1, 1):
+                w = pad[1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx]
+                f = flat[1 + dj : 1 + dj + ny, 1 + di : 1 + di + nx]
+                new = w >= 0
+                for k in range(e):  # keep the first holder of each word
+                    new &= wid[:, :, k] != w
+                wid[:, :, e] = np.where(new, w, -1)
+                src[:, :, e] = np.where(new, f, -1)
+                e += 1
+        return wid.reshape(ny * nx, 9), src.reshape(ny * nx, 9)
+
+    @cached_property
+    def _letters(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Each word's control indices ``(W, kmax)`` (0 padded) and segment count ``(W,)``."""
+        wa = np.zeros((max(1, len(self.table)), self.kmax), dtype=np.int64)
+        nseg = np.zeros(max(1, len(self.table)), dtype=np.int64)
+        for k, w in enumerate(self.table):
+            wa[k, : len(w)] = w
+            nseg[k] = len(w)
+        return wa, nseg
+
+    def lengths_segments(
+        self, starts: Array, words: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, Array]:
+        """Lengths ``(..., W)`` and segment durations ``(..., W, kmax)`` of the words at
+        ``starts (..., 3)``.
+
+        ``words (..., W)``, if given, restricts each start to the words it marks: the others
+        are not polished and get ``inf``. A word's polished solution does not depend on which
+        other words are polished with it, so the marked words' results are those of the
+        full evaluation.
+        """
         s = np.asarray(starts, dtype=float)
         lead = s.shape[:-1]
         s = s.reshape(-1, 3)
         n, w = len(s), len(self.table)
         lens = np.full((n, w), np.inf)
         segs = np.zeros((n, w, self.kmax))
+        if n == 0 or w == 0:
+            return lens.reshape((*lead, w)), segs.reshape((*lead, w, self.kmax))
         jn, inn = self._near(s)
-        rows, cw, cd, cm, cg, cwid = [], [], [], [], [], []
-        goals = _inverse_goals(s[:, 0], s[:, 1], self.theta)
+        nx = self.solved.word.shape[1]
+        wid, src = self._window
+        live = jn >= 0
+        node = np.where(live, jn * nx + inn, 0)
+        cw = np.where(live[:, None], wid[node], -1)  # (n, 9)
+        cs = src[node]
+        if words is not None:
+            want = np.asarray(words, dtype=bool).reshape(n, w)
+            cw = np.where((cw >= 0) & want[np.arange(n)[:, None], np.maximum(cw, 0)], cw, -1)
+        rows, e = np.nonzero(cw >= 0)
+        if not len(rows):
+            return lens.reshape((*lead, w)), segs.reshape((*lead, w, self.kmax))
+        cwid = cw[rows, e]
+        cnode = cs[rows, e]
+        goals = _inverse_goals(s[rows, 0], s[rows, 1], self.theta)
+        letters, nseg = self._letters
         sol = self.solved
-        ny, nx = sol.word.shape
-        for r in range(n):
-            seen: dict[int, tuple[int, int]] = {}
-            for dj in (0, -1, 1):
-                for di in (0, -1, 1):
-                    jj, ii = int(jn[r]) + dj, int(inn[r]) + di
-                    if 0 <= jj < ny and 0 <= ii < nx:
-                        wid = int(sol.word[jj, ii])
-                        if wid >= 0 and wid not in seen:
-                            seen[wid] = (jj, ii)
-            for wid, (jj, ii) in seen.items():
-                rows.append(r)
-                cwid.append(wid)
-                cw.append(self.table[wid])
-                cd.append(sol.dur[jj, ii])
-                cm.append(sol.mu[jj, ii])
-                cg.append(goals[r])
-        if rows:
-            d, _, ok = self.polisher.run(cw, np.array(cd), np.array(cm), np.array(cg))
-            for q in np.flatnonzero(ok):
-                r, wid = rows[q], cwid[q]
-                k = len(self.table[wid])
-                lens[r, wid] = float(d[q, :k].sum())
-                segs[r, wid, :k] = d[q, :k]
+        d, _, ok = self.polisher.run_arrays(
+            letters[cwid], nseg[cwid], sol.dur.reshape(-1, self.kmax)[cnode],
+            sol.mu.reshape(-1, 3)[cnode], goals,
+        )  # fmt: skip
+        q = np.flatnonzero(ok)
+        r, k = rows[q], cwid[q]
+        used = np.arange(self.kmax)[None, :] < nseg[k][:, None]
+        dq = np.where(used, d[q], 0.0)
+        # by segment count, so each length is the sum of exactly its word's segments
+        nk = nseg[k]
+        for c in np.unique(nk).tolist():
+            g = nk == c
+            lens[r[g], k[g]] = dq[g, :c].sum(axis=1)
+        segs[r, k] = dq
         return lens.reshape((*lead, w)), segs.reshape((*lead, w, self.kmax))
 
     def lengths(self, starts: Array) -> Array:

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -117,7 +118,18 @@ class Crossings:
     a1: Array = field(default_factory=lambda: np.zeros((0, 2)))
 
 
-LengthsSegments = Callable[[Array], tuple[Array, Array]]
+class LengthsSegments(Protocol):
+    """``lengths_segments(starts (n, 3), words (n, W) | None) -> (lengths (n, W), segments
+    (n, W, K))``: every word's length and segments at each start. ``words``, if given,
+    marks the words a caller needs at each start; an oracle may leave the others ``inf``
+    (the continuation oracle then does not polish them) or compute them anyway (the closed
+    forms)."""
+
+    def __call__(
+        self, starts: Array, words: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, Array]: ...
+
+
 SamePath = Callable[[NDArray[np.intp], Array, NDArray[np.intp], Array], NDArray[np.bool_]]
 
 
@@ -242,10 +254,13 @@ def locate_edges(
     # Where one class contains the other, the superset node lies on a measure-zero tie set
     # (e.g. the S ray sampled exactly): the crossing is that node.
     nested = ~only_a.any(axis=1) | ~only_b.any(axis=1)
+    # the sign below needs only the words of A∖B and B∖A (none on nested edges, whose
+    # bracket is replaced by the node)
+    need = (only_a | only_b) & ~nested[:, None]
     lo, hi = np.zeros(n), np.ones(n)
     for _ in range(52):
         mid = 0.5 * (lo + hi)
-        lens, _ = lengths_segments(starts(mid))
+        lens, _ = lengths_segments(starts(mid), need)
         a_side = side_min(lens, only_a) <= side_min(lens, only_b)
         lo = np.where(a_side, mid, lo)
         hi = np.where(a_side, hi, mid)
@@ -384,15 +399,30 @@ def refine_degenerate(
     t0 = np.einsum("ij,ij->i", cr.points[idx] - a0, d) / np.where(dd > 0, dd, 1.0)
     rows = np.arange(n)
 
-    def evaluate(t: Array, r: NDArray[np.intp]) -> tuple[Array, Array]:
+    width = [0]  # the number of words, known from the first evaluation
+
+    def evaluate(t: Array, r: NDArray[np.intp], *need: NDArray[np.intp]) -> tuple[Array, Array]:
+        """Lengths and segments at ``t`` along edges ``r``: all words, or, once their number
+        is known, the words ``need`` at least (one array of word indices per word wanted
+        at each point)."""
         p = a0[r] + t[:, None] * d[r]
         st = np.concatenate([p, np.full((len(r), 1), theta)], axis=1)
+        if not width[0]:
+            out = lengths_segments(st)
+            width[0] = out[0].shape[-1]
+            return out
+        mask = np.zeros((len(st), width[0]), dtype=bool)
+        for w in need:
+            mask[np.arange(len(st)), w] = True
         if len(st) <= EVAL_BLOCK:
-            return lengths_segments(st)
-        parts = [lengths_segments(st[i : i + EVAL_BLOCK]) for i in range(0, len(st), EVAL_BLOCK)]
+            return lengths_segments(st, mask)
+        parts = [
+            lengths_segments(st[i : i + EVAL_BLOCK], mask[i : i + EVAL_BLOCK])
+            for i in range(0, len(st), EVAL_BLOCK)
+        ]
         return np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
 
-    _, segs = evaluate(t0, rows)
+    _, segs = evaluate(t0, rows, cr.word_a[idx], cr.word_b[idx])
     # the vanishing segment: the shortest used slot of the two side words at the point
     words = np.stack([cr.word_a[idx], cr.word_b[idx]], axis=1)  # (n, 2)
     best_v = np.full(n, np.inf)
@@ -419,7 +449,7 @@ def refine_degenerate(
     hf = np.empty(len(rr))
     for i in range(0, len(rr), EVAL_BLOCK):
         b = slice(i, i + EVAL_BLOCK)
-        lz, sz = evaluate(tf[b], rr[b])
+        lz, sz = evaluate(tf[b], rr[b], wz[b])
         q = np.arange(len(lz))
         hf[b] = root(wz[b], sz[q, wz[b]], lz[q, wz[b]], kz[b])
     h = hf.reshape(n, m)
@@ -436,17 +466,17 @@ def refine_degenerate(
     lo, hi, pos_lo = lo[sel], hi[sel], pos_lo[sel]
     for _ in range(60):
         mid1 = 0.5 * (lo + hi)
-        lm, sm = evaluate(mid1, sel)
         ws, ks = w_star[sel], k_star[sel]
+        lm, sm = evaluate(mid1, sel, ws)
         r = np.arange(len(sel))
         pos = root(ws, sm[r, ws], lm[r, ws], ks) >= 0
         go_lo = pos == pos_lo  # mid is on lo's side
         lo = np.where(go_lo, mid1, lo)
         hi = np.where(go_lo, hi, mid1)
     t_new = np.where(pos_lo, lo, hi)
-    ln, sn = evaluate(t_new, sel)
-    r = np.arange(len(sel))
     ws, ks = w_star[sel], k_star[sel]
+    ln, sn = evaluate(t_new, sel, ws, cr.word_a[idx[sel]], cr.word_b[idx[sel]])
+    r = np.arange(len(sel))
     v_new = np.abs(sn[r, ws, ks])
     exists = np.isfinite(ln[r, ws])
     side_a = ln[r, cr.word_a[idx[sel]]]

@@ -56,7 +56,13 @@ class Oracle(Protocol):
     @property
     def words(self) -> tuple[str, ...]: ...
     def lengths(self, starts: Array) -> Array: ...
-    def lengths_segments(self, starts: Array) -> tuple[Array, Array]: ...
+    def lengths_segments(
+        self, starts: Array, words: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, Array]:
+        """Lengths ``(..., W)`` and segments ``(..., W, K)``; ``words (..., W)``, if given,
+        marks the words the caller needs at each start (the others may be ``inf``)."""
+        ...
+
     def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]: ...
     def same_path(
         self, wa: NDArray[np.intp], sa: Array, wb: NDArray[np.intp], sb: Array
@@ -196,8 +202,14 @@ class ClosedForm:
         lens = self.module.all_words(self._reference(starts), np.zeros(3), self.radius)
         return np.asarray(lens) / self.speed
 
-    def lengths_segments(self, starts: Array) -> tuple[Array, Array]:
-        """Times ``(..., W)`` and signed segment durations ``(..., W, K)`` of every word."""
+    def lengths_segments(
+        self, starts: Array, words: NDArray[np.bool_] | None = None
+    ) -> tuple[Array, Array]:
+        """Times ``(..., W)`` and signed segment durations ``(..., W, K)`` of every word.
+
+        ``words`` (the words a caller needs, see :class:`Oracle`) is ignored: the closed
+        forms compute every word at once.
+        """
         lens, segs = self.module._all_words_segments(
             self._reference(starts), np.zeros(3), self.radius
         )
