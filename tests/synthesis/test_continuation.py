@@ -49,6 +49,32 @@ def test_no_jumps_and_cut_tangents(dd_map):
     assert checked
 
 
+def test_cut_points_have_equal_side_lengths(dd_map):
+    # A cut point is where the two sides' optimal lengths agree. Along the normal through a
+    # located point the Balkcom–Mason time is smooth on each side of the kink; extrapolating
+    # each side linearly (from 1e-5 and 2e-5 away, error ~1e-10) to the point gives the two
+    # sides' lengths there, which must agree to 1e-8 (a point 1e-7 off the curve would not).
+    m = dd_map
+    h = 1e-5
+
+    def t_star(p):
+        return bm_time(np.array([p[0], p[1], m.theta]), np.zeros(3))
+
+    checked = 0
+    for c in m.curves:
+        if c.kind != "cut":
+            continue
+        for p, t, known in zip(c.points, c.tangents, c.tangent_known, strict=True):
+            if not known or np.abs(p).max() > 2.9:  # the probes stay inside the slice
+                continue
+            n = np.array([-t[1], t[0]])
+            f = {s: t_star(p + s * h * n) for s in (-2, -1, 1, 2)}
+            side_a, side_b = 2 * f[-1] - f[-2], 2 * f[1] - f[2]
+            assert abs(side_a - side_b) <= 1e-8 * (1 + t_star(p)), (c, p)
+            checked += 1
+    assert checked >= 20
+
+
 def test_symmetries_of_the_slice():
     # θ = 0: mirror y -> -y swaps L and R, so the lengths are symmetric in y
     m = synthesis(dd, 0.0, extent=(-2, 2, -2, 2), resolution=21)

@@ -253,17 +253,27 @@ def locate_edges(
 
     # Where one class contains the other, the superset node lies on a measure-zero tie set
     # (e.g. the S ray sampled exactly): the crossing is that node.
-    nested = ~only_a.any(axis=1) | ~only_b.any(axis=1)
+    nested = np.asarray(~only_a.any(axis=1) | ~only_b.any(axis=1), dtype=bool)
     # the sign below needs only the words of A∖B and B∖A (none on nested edges, whose
     # bracket is replaced by the node)
     need = (only_a | only_b) & ~nested[:, None]
+    # words without a length (not found, not certified) at each end of the bracket; the
+    # ends start at the nodes, where nothing was evaluated
+    gone_lo = np.zeros(need.shape, dtype=bool)
+    gone_hi = np.zeros(need.shape, dtype=bool)
     lo, hi = np.zeros(n), np.ones(n)
     for _ in range(52):
         mid = 0.5 * (lo + hi)
-        lens, _ = lengths_segments(starts(mid), need)
+        # a word with no length at both ends of the bracket is not evaluated inside it
+        ask = need & ~(gone_lo & gone_hi)
+        lens, _ = lengths_segments(starts(mid), ask)
+        lens = np.where(ask, lens, np.inf)
         a_side = side_min(lens, only_a) <= side_min(lens, only_b)
+        gone = ~np.isfinite(lens)
         lo = np.where(a_side, mid, lo)
         hi = np.where(a_side, hi, mid)
+        gone_lo = np.where(a_side[:, None], gone, gone_lo)
+        gone_hi = np.where(a_side[:, None], gone_hi, gone)
     t_star = np.where(nested, np.where(~only_a.any(axis=1), 0.0, 1.0), 0.5 * (lo + hi))
     lo = np.where(nested, t_star, lo)
     hi = np.where(nested, t_star, hi)
