@@ -154,10 +154,18 @@ class _Polisher:
         return self.run_arrays(wa, nseg, dur, mu, goals)
 
     def run_arrays(
-        self, wa: NDArray[np.int64], nseg: NDArray[np.int64], dur: Array, mu: Array, goals: Array
+        self,
+        wa: NDArray[np.int64],
+        nseg: NDArray[np.int64],
+        dur: Array,
+        mu: Array,
+        goals: Array,
+        trust: NDArray[np.bool_] | None = None,
     ) -> tuple[Array, Array, NDArray[np.bool_]]:
         """:meth:`run` on words given as rows ``wa (p, kmax)`` of control indices (the first
-        ``nseg (p,)`` of each row are the word's letters)."""
+        ``nseg (p,)`` of each row are the word's letters). Rows marked in ``trust (p,)``
+        skip the exact certificate of one- and two-segment words (Newton's convergence
+        and nonnegative durations still decide them)."""
         polish_batch = load("continuation").polish_batch
 
         p = len(nseg)
@@ -175,7 +183,10 @@ class _Polisher:
         full = nseg >= 3
         ok &= ~full | ((margin <= MARGIN_TOL) & (lag <= LAGRANGE_TOL))
         # one or two segments: the multiplier is a family; certify exactly
-        for q in np.flatnonzero(ok & ~full & (nseg > 0)).tolist():
+        short = ok & ~full & (nseg > 0)
+        if trust is not None:
+            short &= ~trust
+        for q in np.flatnonzero(short).tolist():
             k = int(nseg[q])
             ok[q] = self._certify_short(tuple(wa[q, :k].tolist()), d[q, :k], g[q])
         return d, m, ok
@@ -796,7 +807,10 @@ class ContinuationOracle:
         return wa, nseg
 
     def lengths_segments(
-        self, starts: Array, words: NDArray[np.bool_] | None = None
+        self,
+        starts: Array,
+        words: NDArray[np.bool_] | None = None,
+        certified: NDArray[np.bool_] | None = None,
     ) -> tuple[Array, Array]:
         """Lengths ``(..., W)`` and segment durations ``(..., W, kmax)`` of the words at
         ``starts (..., 3)``.
@@ -804,7 +818,9 @@ class ContinuationOracle:
         ``words (..., W)``, if given, restricts each start to the words it marks: the others
         are not polished and get ``inf``. A word's polished solution does not depend on which
         other words are polished with it, so the marked words' results are those of the
-        full evaluation.
+        full evaluation. ``certified (..., W)`` marks words the caller takes as meeting the
+        maximum condition wherever Newton converges (known to certify on both sides of the
+        start): their exact certificate (one or two segments) is skipped.
         """
         s = np.asarray(starts, dtype=float)
         lead = s.shape[:-1]
@@ -825,16 +841,19 @@ class ContinuationOracle:
             want = np.asarray(words, dtype=bool).reshape(n, w)
             cw = np.where((cw >= 0) & want[np.arange(n)[:, None], np.maximum(cw, 0)], cw, -1)
         rows, e = np.nonzero(cw >= 0)
+        trust = None
         if not len(rows):
             return lens.reshape((*lead, w)), segs.reshape((*lead, w, self.kmax))
         cwid = cw[rows, e]
         cnode = cs[rows, e]
+        if certified is not None:
+            trust = np.asarray(certified, dtype=bool).reshape(n, w)[rows, cwid]
         goals = _inverse_goals(s[rows, 0], s[rows, 1], self.theta)
         letters, nseg = self._letters
         sol = self.solved
         d, _, ok = self.polisher.run_arrays(
             letters[cwid], nseg[cwid], sol.dur.reshape(-1, self.kmax)[cnode],
-            sol.mu.reshape(-1, 3)[cnode], goals,
+            sol.mu.reshape(-1, 3)[cnode], goals, trust,
         )  # fmt: skip
         q = np.flatnonzero(ok)
         r, k = rows[q], cwid[q]

@@ -123,10 +123,14 @@ class LengthsSegments(Protocol):
     (n, W, K))``: every word's length and segments at each start. ``words``, if given,
     marks the words a caller needs at each start; an oracle may leave the others ``inf``
     (the continuation oracle then does not polish them) or compute them anyway (the closed
-    forms)."""
+    forms). ``certified (n, W)`` marks words known to exist, certified, on both sides of
+    the start: an oracle may then skip their exact certificate."""
 
     def __call__(
-        self, starts: Array, words: NDArray[np.bool_] | None = None
+        self,
+        starts: Array,
+        words: NDArray[np.bool_] | None = None,
+        certified: NDArray[np.bool_] | None = None,
     ) -> tuple[Array, Array]: ...
 
 
@@ -261,12 +265,16 @@ def locate_edges(
     # ends start at the nodes, where nothing was evaluated
     gone_lo = np.zeros(need.shape, dtype=bool)
     gone_hi = np.zeros(need.shape, dtype=bool)
+    seen_lo = np.zeros(need.shape, dtype=bool)  # evaluated there
+    seen_hi = np.zeros(need.shape, dtype=bool)
     lo, hi = np.zeros(n), np.ones(n)
     for _ in range(52):
         mid = 0.5 * (lo + hi)
-        # a word with no length at both ends of the bracket is not evaluated inside it
+        # a word with no length at both ends of the bracket is not evaluated inside it, and
+        # one with a length at both ends is taken as certified inside it
         ask = need & ~(gone_lo & gone_hi)
-        lens, _ = lengths_segments(starts(mid), ask)
+        sure = ask & seen_lo & seen_hi & ~gone_lo & ~gone_hi
+        lens, _ = lengths_segments(starts(mid), ask, sure)
         lens = np.where(ask, lens, np.inf)
         a_side = side_min(lens, only_a) <= side_min(lens, only_b)
         gone = ~np.isfinite(lens)
@@ -274,6 +282,8 @@ def locate_edges(
         hi = np.where(a_side, hi, mid)
         gone_lo = np.where(a_side[:, None], gone, gone_lo)
         gone_hi = np.where(a_side[:, None], gone_hi, gone)
+        seen_lo = np.where(a_side[:, None], ask, seen_lo)
+        seen_hi = np.where(a_side[:, None], seen_hi, ask)
     t_star = np.where(nested, np.where(~only_a.any(axis=1), 0.0, 1.0), 0.5 * (lo + hi))
     lo = np.where(nested, t_star, lo)
     hi = np.where(nested, t_star, hi)

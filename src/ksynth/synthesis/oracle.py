@@ -57,10 +57,15 @@ class Oracle(Protocol):
     def words(self) -> tuple[str, ...]: ...
     def lengths(self, starts: Array) -> Array: ...
     def lengths_segments(
-        self, starts: Array, words: NDArray[np.bool_] | None = None
+        self,
+        starts: Array,
+        words: NDArray[np.bool_] | None = None,
+        certified: NDArray[np.bool_] | None = None,
     ) -> tuple[Array, Array]:
         """Lengths ``(..., W)`` and segments ``(..., W, K)``; ``words (..., W)``, if given,
-        marks the words the caller needs at each start (the others may be ``inf``)."""
+        marks the words the caller needs at each start (the others may be ``inf``);
+        ``certified (..., W)`` those known to certify on both sides of it (an oracle may
+        skip their exact certificate)."""
         ...
 
     def slots(self, word: NDArray[np.intp], segments: Array) -> tuple[NDArray[np.intp], Array]: ...
@@ -203,12 +208,15 @@ class ClosedForm:
         return np.asarray(lens) / self.speed
 
     def lengths_segments(
-        self, starts: Array, words: NDArray[np.bool_] | None = None
+        self,
+        starts: Array,
+        words: NDArray[np.bool_] | None = None,
+        certified: NDArray[np.bool_] | None = None,
     ) -> tuple[Array, Array]:
         """Times ``(..., W)`` and signed segment durations ``(..., W, K)`` of every word.
 
-        ``words`` (the words a caller needs, see :class:`Oracle`) is ignored: the closed
-        forms compute every word at once.
+        ``words`` and ``certified`` (see :class:`Oracle`) are ignored: the closed forms
+        compute every word at once, exactly.
         """
         lens, segs = self.module._all_words_segments(
             self._reference(starts), np.zeros(3), self.radius
