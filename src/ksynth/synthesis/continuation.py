@@ -124,6 +124,10 @@ def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
     return tuple(ws), np.array(ds)
 
 
+#: Batches of fewer rows than this are polished on one thread (see :meth:`_Polisher.run_arrays`).
+SERIAL_ROWS = 4096
+
+
 class _Polisher:
     """Batched Newton + maximum-condition checks through the search kernels."""
 
@@ -166,6 +170,8 @@ class _Polisher:
         ``nseg (p,)`` of each row are the word's letters). Rows marked in ``trust (p,)``
         skip the exact certificate of one- and two-segment words (Newton's convergence
         and nonnegative durations still decide them)."""
+        import numba  # loaded with the kernel (``import ksynth`` imports no numba)
+
         polish_batch = load("continuation").polish_batch
 
         p = len(nseg)
@@ -175,9 +181,19 @@ class _Polisher:
         res = np.empty(p)
         margin = np.empty(p)
         lag = np.empty(p)
-        polish_batch(self.tw, self.cb, self.rot, np.ascontiguousarray(wa, dtype=np.int64),
-                     np.ascontiguousarray(nseg, dtype=np.int64), d, m, g, self.maxit, res,
-                     margin, lag)  # fmt: skip
+        # a small batch on one thread: waking the other threads of the parallel loop costs
+        # more than its rows (about 16 ms a call when the cores are shared, measured);
+        # every row is computed alike either way
+        threads = numba.get_num_threads()
+        if p < SERIAL_ROWS and threads > 1:
+            numba.set_num_threads(1)
+        try:
+            polish_batch(self.tw, self.cb, self.rot, np.ascontiguousarray(wa, dtype=np.int64),
+                         np.ascontiguousarray(nseg, dtype=np.int64), d, m, g, self.maxit, res,
+                         margin, lag)  # fmt: skip
+        finally:
+            if numba.get_num_threads() != threads:
+                numba.set_num_threads(threads)
         scale = 1.0 + np.abs(g[:, :2]).max(axis=1) if p else np.zeros(0)
         ok = (res <= RESIDUAL_TOL * scale) & np.all(d >= 0, axis=1)
         full = nseg >= 3
