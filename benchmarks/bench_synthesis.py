@@ -15,6 +15,7 @@ import numpy as np
 from ksynth import systems
 from ksynth.synthesis import synthesis
 from ksynth.synthesis.atlas import closed_form_atlas as atlas
+from ksynth.synthesis.continuation import continuation_labels
 
 HFM_SECONDS = (1.6, 1.9)  # measured earlier here, see the module docstring
 
@@ -48,8 +49,11 @@ def main() -> None:
     dd = systems.differential_drive()
     synthesis(dd, 0.0, extent=(-1, 1, -1, 1), resolution=9)  # compile / load kernels
     t, m = best_of(lambda: synthesis(dd, 0.0, extent=(-4, 4, -4, 4), resolution=201), n=1)
+    x = np.linspace(-4.0, 4.0, 201)
+    t_lab, _ = best_of(lambda: continuation_labels(dd, 0.0, x, x), n=1)
     print(f"differential drive 201x201 slice by continuation, with curves: {t:.1f} s "
-          f"(goal <= 60 s); {len(m.regions)} labels, {len(m.curves)} curves")  # fmt: skip
+          f"(goal <= 5 s, issue 12): labels {t_lab:.1f} s, curves and the rest "
+          f"{t - t_lab:.1f} s; {len(m.regions)} labels, {len(m.curves)} curves")  # fmt: skip
 
 
 if __name__ == "__main__":
