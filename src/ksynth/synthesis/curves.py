@@ -274,8 +274,8 @@ def locate_edges(
         # one with a length at both ends is taken as certified inside it
         ask = need & ~(gone_lo & gone_hi)
         sure = ask & seen_lo & seen_hi & ~gone_lo & ~gone_hi
+        # (an oracle that computes every word anyway, a closed form, is used in full)
         lens, _ = lengths_segments(starts(mid), ask, sure)
-        lens = np.where(ask, lens, np.inf)
         a_side = side_min(lens, only_a) <= side_min(lens, only_b)
         gone = ~np.isfinite(lens)
         lo = np.where(a_side, mid, lo)
