@@ -26,6 +26,7 @@ import math
 import tomllib
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path as _FsPath
 from typing import Any
 
@@ -358,12 +359,29 @@ class System:
         the averaged controls of chattering (the Dubins ``L`` and ``R`` average to ``S``).
         Returns them as body velocities ``(vx, vy)``, shape (k, 2); k = 0 for most sets.
         """
-        return _chattering_translations(self.twists)
+        return self._chattering.copy()
 
     @property
     def twists(self) -> NDArray[np.float64]:
-        """All twists, shape (m, 3) in 2-D or (m, 6) in 3-D."""
-        return np.array([c.twist for c in self.controls])
+        """All twists, shape (m, 3) in 2-D or (m, 6) in 3-D (a new array on each call)."""
+        return self._twists.copy()
+
+    # Caches (a System is immutable): ``cached_property`` stores into the instance's
+    # ``__dict__``, which a frozen dataclass allows; neither is a field, so equality, hash
+    # and ``repr`` are unchanged. Both are read-only; the public accessors return copies.
+    @cached_property
+    def _twists(self) -> NDArray[np.float64]:
+        """All twists, read-only (computed once)."""
+        a = np.array([c.twist for c in self.controls])
+        a.flags.writeable = False
+        return a
+
+    @cached_property
+    def _chattering(self) -> NDArray[np.float64]:
+        """:meth:`chattering_translations`, read-only (computed once)."""
+        a = _chattering_translations(self.twists)
+        a.flags.writeable = False
+        return a
 
     def __len__(self) -> int:
         return len(self.controls)

@@ -327,6 +327,8 @@ def _check_method(method: Any) -> str:
 
 
 def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    if not options and DEFAULTS == _CHECKED_DEFAULTS:
+        return dict(DEFAULTS)  # the defaults as checked at import (the common call)
     unknown = sorted(set(options) - set(DEFAULTS))
     if unknown:
         raise DomainError(
@@ -341,6 +343,12 @@ def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
         if not isinstance(v, int | np.integer) or v < 0:
             raise DomainError(f"{key} must be an integer >= 0, got {v!r}")
     return opts
+
+
+#: ``DEFAULTS`` as checked once at import: a call without options that finds ``DEFAULTS``
+#: unchanged skips the checks (their verdict cannot differ).
+_CHECKED_DEFAULTS: dict[str, Any] = {}
+_CHECKED_DEFAULTS.update(_check_options({"dpsi": DEFAULTS["dpsi"]}))
 
 
 # ---------------------------------------------------------------------------------------
@@ -741,6 +749,21 @@ def _normalise(tw_user: Array) -> _Norm:
     return norm
 
 
+_NORM_OF: dict[int, tuple[System, _Norm]] = {}
+
+
+def _normalise_system(system: System) -> _Norm:
+    """:func:`_normalise` of the system's twists, cached per System object."""
+    hit = _NORM_OF.get(id(system))
+    if hit is not None and hit[0] is system:
+        return hit[1]
+    nm = _normalise(system.twists)
+    if len(_NORM_OF) >= 256:
+        _NORM_OF.clear()
+    _NORM_OF[id(system)] = (system, nm)  # the reference keeps the id from being reused
+    return nm
+
+
 def _path_from(
     system: System, st: Array, word: Sequence[int], durs: Sequence[float], meta: dict[str, Any]
 ) -> Path:
@@ -748,34 +771,85 @@ def _path_from(
     return Path(system, st, segs, meta=meta)
 
 
+@dataclass(frozen=True)
+class _Prep:
+    """What :func:`_pmp` needs of a system, independent of the query (cached per System).
+
+    Attributes
+    ----------
+    kind : str
+        ``"translations"`` (no rotation), ``"single-centre"`` (every control rotates about
+        one body point) or ``"search"``.
+    centre : ndarray, shape (2,)
+        The common centre (``"single-centre"``), else zeros.
+    virtual : ndarray, shape (k, 2)
+        :meth:`System.chattering_translations`.
+    relaxed : System or None
+        The system with the averaged translations of ``virtual`` added (``k > 0``).
+    """
+
+    kind: str
+    centre: Array
+    virtual: Array
+    relaxed: System | None
+
+
+_PREP_CACHE: dict[int, tuple[System, _Prep]] = {}
+
+
+def _prep(system: System) -> _Prep:
+    """:class:`_Prep` of ``system``, cached per System object (Systems are immutable)."""
+    hit = _PREP_CACHE.get(id(system))
+    if hit is not None and hit[0] is system:
+        return hit[1]
+    tw_user = system.twists
+    rot = tw_user[:, 2] != 0
+    kind, centre = "search", np.zeros(2)
+    relaxed = None
+    virtual = np.zeros((0, 2))
+    if not rot.any():
+        kind = "translations"
+    else:
+        centres = np.stack(
+            [-tw_user[rot, 1] / tw_user[rot, 2], tw_user[rot, 0] / tw_user[rot, 2]], -1
+        )
+        spread = np.abs(centres - centres[0]).max()
+        if rot.all() and spread <= 1e-12 * (1.0 + np.abs(centres).max()):
+            kind, centre = "single-centre", centres[0]
+        else:
+            virtual = system.chattering_translations()
+            if len(virtual):
+                avg = tuple(
+                    Control(f"_avg{i}", (float(v[0]), float(v[1]), 0.0))
+                    for i, v in enumerate(virtual)
+                )
+                relaxed = System(tuple(system.controls) + avg, name=f"relaxed {system.name}")
+    prep = _Prep(kind, centre, virtual, relaxed)
+    if len(_PREP_CACHE) >= 256:
+        _PREP_CACHE.clear()
+    _PREP_CACHE[id(system)] = (system, prep)  # the reference keeps the id from being reused
+    return prep
+
+
 def _pmp(
     system: System, st: Array, gl: Array, bound: float | None, opts: dict[str, Any], t0: float
 ) -> Path:
     tol = float(opts["certify_tol"])
     g = se2.relative(st, gl)  # goal in the start frame
-    tw_user = system.twists
-    rot = tw_user[:, 2] != 0
     base_meta: dict[str, Any] = {"method": "pmp"}
     if np.abs(g[:2]).max() == 0.0 and g[2] == 0.0:
         path = Path(system, st, [], meta={**base_meta, "family": "empty", "seconds": 0.0})
         path._meta["seconds"] = time.perf_counter() - t0
         return _finish(path, tol)
-    if not rot.any():
+    prep = _prep(system)
+    if prep.kind == "translations":
         return _translations_only(system, st, gl, g, t0, tol)
-    centres = np.stack([-tw_user[rot, 1] / tw_user[rot, 2], tw_user[rot, 0] / tw_user[rot, 2]], -1)
-    if rot.all() and np.abs(centres - centres[0]).max() <= 1e-12 * (1.0 + np.abs(centres).max()):
-        return _single_centre(system, st, gl, g, centres[0], t0, tol)
-    virtual = system.chattering_translations()
+    if prep.kind == "single-centre":
+        return _single_centre(system, st, gl, g, prep.centre, t0, tol)
+    virtual = prep.virtual
     best = _search(system, st, g, bound, opts)
-    if len(virtual):
-        relaxed = System(
-            tuple(system.controls)
-            + tuple(
-                Control(f"_avg{i}", (float(v[0]), float(v[1]), 0.0)) for i, v in enumerate(virtual)
-            ),
-            name=f"relaxed {system.name}",
-        )
-        rel = _search(relaxed, st, g, bound, opts)
+    if prep.relaxed is not None:
+        rel = _search(prep.relaxed, st, g, bound, opts)
         if rel is not None:
             T_rel = rel[0]
             uses = any(c.name not in system.names for c in rel[1].controls)
@@ -862,7 +936,7 @@ def _search(
     """Run the compiled search; return the shortest certified candidate (user units)."""
     K = load("search.driver")
 
-    nm = _normalise(system.twists)
+    nm = _normalise_system(system)
     gx, gy = g[0] / nm.lscale, g[1] / nm.lscale
     gth = float(g[2])
     lb = max(math.hypot(gx, gy), abs(gth))
@@ -947,14 +1021,16 @@ def _pick(
             if not ok[q] or marg[q] > 1e-7 * grow:
                 continue
             n = int(cn[q])
-            word = [int(u) for u in cw[q, :n]]
-            durs = [float(d) * nm.tscale for d in cd[q, :n]]
-            path = Path(
-                system,
-                st,
-                [(system.controls[u], d) for u, d in zip(word, durs, strict=True)],
-                meta={"method": "pmp", "family": _FAMILY[int(cfam[q])], "n_candidates": ncand},
-            )
+            word = cw[q, :n].tolist()
+            ts = nm.tscale
+            durs = [d * ts for d in cd[q, :n].tolist()]
+            meta = {"method": "pmp", "family": _FAMILY[int(cfam[q])], "n_candidates": ncand}
+            ctrls = [system.controls[u] for u in word]
+            if all(0.0 <= d < math.inf for d in durs):
+                # the kernel's controls and finite durations >= 0, the checked start
+                path = Path._trusted(system, st, ctrls, durs, meta)
+            else:  # never seen; Path's own checks name the bad duration
+                path = Path(system, st, list(zip(ctrls, durs, strict=True)), meta=meta)
             cert = path.certificate(tol)
             if not cert.ok:
                 continue

@@ -314,10 +314,11 @@ def certify(
     """
     if not isinstance(path, Path):
         raise UnknownControlError(f"path must be a ksynth.Path, got {path!r}")
-    tol_a = _validate.finite(tol, "tol")
-    if tol_a.shape != () or not tol_a > 0:
-        raise NonPositiveError(f"tol must be a scalar > 0, got {tol!r}")
-    tol = float(tol_a)
+    if not (type(tol) is float and 0.0 < tol < math.inf):  # a plain float passes as is
+        tol_a = _validate.finite(tol, "tol")
+        if tol_a.shape != () or not tol_a > 0:
+            raise NonPositiveError(f"tol must be a scalar > 0, got {tol!r}")
+        tol = float(tol_a)
     U = path.system if controls is None else _check_system(controls, "controls")
     if U.dim != path.dim:
         raise DimensionMismatchError(
@@ -354,8 +355,10 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
         )  # fmt: skip
     A = model.rows
     Uf, s, Vt = np.linalg.svd(A, full_matrices=True)
-    rank = int(np.sum(s > _RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
-    rank_num = int(np.sum(s > _RANK_NUM * s[0])) if s.size and s[0] > 0 else 0
+    sl = s.tolist()  # counts on plain floats: the same comparisons, less overhead
+    s0 = sl[0] if sl else 0.0
+    rank = sum(v > _RANK_RTOL * s0 for v in sl) if s0 > 0 else 0
+    rank_num = sum(v > _RANK_NUM * s0 for v in sl) if s0 > 0 else 0
     N = Vt[rank:]
     d = N.shape[0]
     target = min(1e-3 * tol, 1e-13)
@@ -395,8 +398,9 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
     n_val, n_arg, n_lo = extremes(model, normal_mu)
     n_res = A @ normal_mu - 1.0
     n_margin = float(n_val.max()) - 1.0
-    n_tol = tol_at(normal_mu, max(float(np.abs(n_res).max()), n_margin))
-    n_pass = float(np.abs(n_res).max()) <= n_tol and n_margin <= n_tol
+    n_worst = float(np.abs(n_res).max())
+    n_tol = tol_at(normal_mu, max(n_worst, n_margin))
+    n_pass = n_worst <= n_tol and n_margin <= n_tol
 
     chosen_mu, H, res, val, arg, lo = normal_mu, 1.0, n_res, n_val, n_arg, n_lo
     abnormal_note = ""
@@ -455,11 +459,14 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
     kvec = chosen_mu[:dim]
     arcs: list[SingularArc] = []
     foreign: list[str] = []
-    Utw = model.U.twists * cs  # nondimensional twists (ω ell), as the rows
+    Utw = model.U._twists * cs  # nondimensional twists (ω ell), as the rows
+    tied_l = tied.tolist()
+    own_l = model.own.tolist()
     for i in range(n):
-        oi = int(model.own[i])
+        oi = own_l[i]
         ctrl = path.controls[model.seg[i]]
-        idx = [j for j in range(m) if tied[i, j] and j != oi]
+        row = tied_l[i]
+        idx = [j for j in range(m) if row[j] and j != oi]
         if oi < 0:
             pts = Utw[idx] if idx else np.zeros((0, Utw.shape[1]))
             if not idx or not _convex_combination(np.asarray(ctrl.twist) * cs, pts):

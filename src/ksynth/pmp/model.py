@@ -221,7 +221,7 @@ def _speeds(U: System) -> tuple[float, float]:
     if hit is not None and hit[0] is U:
         return hit[1], hit[2]
     nl = 2 if U.dim == 2 else 3
-    tw = U.twists
+    tw = U._twists
     # norms without overflow: rates of 1e300 (radii of 1e-300) square to inf
     v = float(max((math.hypot(*row) for row in tw[:, :nl].tolist()), default=0.0))
     w = float(max((math.hypot(*row) for row in tw[:, nl:].tolist()), default=0.0))
@@ -242,7 +242,7 @@ def _length_scale(U: System, path: Path) -> float:
     length).
     """
     v, w = _speeds(U)
-    if path.system != U:
+    if path.system is not U and path.system != U:
         v2, w2 = _speeds(path.system)
         v, w = max(v, v2), max(w, w2)
     if v > 0.0 and w > 0.0:
