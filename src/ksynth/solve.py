@@ -97,6 +97,7 @@ import multiprocessing
 import os
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -835,7 +836,7 @@ def _pmp(
     system: System, st: Array, gl: Array, bound: float | None, opts: dict[str, Any], t0: float
 ) -> Path:
     tol = float(opts["certify_tol"])
-    g = se2.relative(st, gl)  # goal in the start frame
+    g = se2._relative(st, gl)  # goal in the start frame (both poses checked)
     base_meta: dict[str, Any] = {"method": "pmp"}
     if np.abs(g[:2]).max() == 0.0 and g[2] == 0.0:
         path = Path(system, st, [], meta={**base_meta, "family": "empty", "seconds": 0.0})
@@ -930,6 +931,27 @@ def _compile_rest(K: Any, body: Any, child: Any) -> None:
     child.wait()
 
 
+_STORES = threading.local()
+
+
+def _fresh_store(K: Any) -> Any:
+    """The candidate store for one search run, reused per thread with its counters zeroed.
+
+    A store is about 0.6 MB (``MAXC`` slots of ``MAXN`` segments); allocating it on every
+    run costs a fresh mapping and its page faults. Reuse is exact: the kernels write every
+    slot they use (word, durations, length, multiplier, family) before any read, and every
+    reader stops at the number of candidates of the current run. One per thread, because
+    searches may run in threads.
+    """
+    store = getattr(_STORES, "store", None)
+    if store is None or getattr(_STORES, "kernels", None) is not K:
+        store = K.new_store()
+        _STORES.store, _STORES.kernels = store, K
+    else:
+        store.counters[:] = 0
+    return store
+
+
 def _search(
     system: System, st: Array, g: Array, bound: float | None, opts: dict[str, Any]
 ) -> tuple[float, Path] | None:
@@ -951,7 +973,7 @@ def _search(
     child = _start_parallel_compile(K)  # a cold cache: compile on both cores
     wait = None if child is None else (lambda: _compile_rest(K, body, child))
     for _attempt in range(tries):
-        store = K.new_store()
+        store = _fresh_store(K)
         counters = store.counters
         ncand, _Tfin = K.search(
             body, gx, gy, gth, Tub, float(opts["dpsi"]), int(opts["maxdepth"]),

@@ -446,7 +446,8 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
             )
 
     normal = H == 1.0
-    margin = float(val.max()) - H
+    val_max = float(val.max())
+    margin = val_max - H
     flat = int(np.argmax(val))
     mi, mj = divmod(flat, m)
     m_time = float(model.t0[mi] + arg[mi, mj] / model.rate[mi])
@@ -454,12 +455,11 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
 
     # --- singular arcs, foreign controls -------------------------------------------------
     # tol on top of the rounding floor of this multiplier (where anything exceeds tol)
-    tol_e = tol_at(chosen_mu, max(float(np.abs(res).max()), float(val.max()) - H))
+    tol_e = tol_at(chosen_mu, max(float(np.abs(res).max()), val_max - H))
     tied = (val - H <= tol_e) & (H - lo <= tol_e)
     kvec = chosen_mu[:dim]
     arcs: list[SingularArc] = []
     foreign: list[str] = []
-    Utw = model.U._twists * cs  # nondimensional twists (ω ell), as the rows
     tied_l = tied.tolist()
     own_l = model.own.tolist()
     for i in range(n):
@@ -468,6 +468,7 @@ def _certify_model(model_w: PathModel, tol: float, ell: float = 1.0) -> Certific
         row = tied_l[i]
         idx = [j for j in range(m) if row[j] and j != oi]
         if oi < 0:
+            Utw = model.U._twists * cs  # nondimensional twists (ω ell), as the rows
             pts = Utw[idx] if idx else np.zeros((0, Utw.shape[1]))
             if not idx or not _convex_combination(np.asarray(ctrl.twist) * cs, pts):
                 foreign.append(
