@@ -174,6 +174,14 @@ def peer(
     }
 
 
+def _load() -> str:
+    """The 1, 5 and 15 minute load averages (timings on a loaded machine are not comparable)."""
+    try:
+        return " ".join(f"{v:.2f}" for v in os.getloadavg())
+    except OSError:  # pragma: no cover - not on every platform
+        return "n/a"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000, help="queries per system (default 1000)")
@@ -186,6 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     where = (f"starts in [-{args.box:g}, {args.box:g}]^2, goal at the origin" if args.box
              else "start at the origin, goals within 10 radii")  # fmt: skip
     print(f"ksynth generic PMP search, {args.n} queries per system, {where}")
+    print(f"load average at start: {_load()}")
     head = (
         f"{'system':<7} {'median ms':>9} {'p99 ms':>8} {'max ms':>8} {'cpu med':>8} "
         f"{'cpu p99':>8} {'correct':>8}"
@@ -212,6 +221,7 @@ def main(argv: list[str] | None = None) -> int:
         "'correct' = optimal to 1e-8 vs the closed form / oracle (omni: reversal check); "
         "'peer longer' = the peer's answers longer than that reference (omni: than ours)"
     )
+    print(f"load average at end: {_load()}")
     if args.cores:
         cores(args.n, args.seed)
     return 0
