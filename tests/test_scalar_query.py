@@ -9,7 +9,7 @@ import pytest
 
 from ksynth import dubins
 from ksynth import reeds_shepp as rs
-from ksynth.errors import NonFiniteError, NonPositiveError, ShapeError
+from ksynth.errors import NonFiniteError, NonPositiveError, OutOfRangeError, ShapeError
 
 
 @pytest.mark.parametrize("mod", [dubins, rs], ids=["dubins", "reeds_shepp"])
@@ -62,3 +62,49 @@ def test_scalar_inputs_that_take_the_slow_path(mod):
     d = mod.distance((big, 0, 0), (big, 0, 0), 1e300)
     assert d == 0.0
     assert mod.distance(np.array([0.0, 0, 0]), [1, 0, 0], np.float64(1)) == 1.0
+
+
+@pytest.mark.parametrize("mod", [dubins, rs], ids=["dubins", "reeds_shepp"])
+def test_first_tier_arguments_and_errors(mod):
+    # the first tier of distance (tuples and lists, checks in the kernel) answers what the
+    # batch path answers for every kind of number, and leaves every error to it
+    from ksynth._closed_form import _MAX_ANGLE
+    from ksynth._kernels import load
+
+    k = load(mod.__name__.rsplit(".", 1)[1])
+    assert k.MAX_ANGLE == _MAX_ANGLE
+    ref = mod.distance(np.array([[0.0, 1, 0]]), np.array([[2.0, 1, 0.5]]), np.array([1.0]))[0]
+    for s, g, r in [
+        ((0, 1, 0), (2, 1, 0.5), 1),
+        ([0, True, 0], [2, 1, 0.5], True),
+        ((np.int64(0), np.float32(1), 0), (np.float64(2), 1, 0.5), np.float64(1)),
+        ((0.0, 1.0, 0.0), (2.0, 1.0, 0.5), np.array(1.0)),
+    ]:
+        d = mod.distance(s, g, r)
+        assert type(d) is float and d == ref
+    # one float64 version, never a compile for ints or numpy scalars
+    assert len(k.distance_query.signatures) == 1
+    # huge headings, reduced exactly as the batch path reduces them
+    for t0, t1 in [(3e6, -2e7), (1e6 + 1, 0.5), (-1e15, 1e300)]:
+        want = mod.distance(np.array([[0.0, 0, t0]]), np.array([[1.0, 2, t1]]))[0]
+        assert mod.distance((0.0, 0, t0), (1.0, 2, t1)) == want
+    with pytest.raises(NonFiniteError, match="radius"):
+        mod.distance((0, 0, 0), (1, 0, 0), math.inf)
+    with pytest.raises(NonFiniteError, match="radius"):
+        mod.distance((0, 0, 0), (1, 0, 0), math.nan)
+    with pytest.raises(NonFiniteError, match="goal"):
+        mod.distance([0, 0, 0], [1, 0, -math.inf])
+    with pytest.raises(NonPositiveError, match="radius"):
+        mod.distance((0, 0, 0), (1, 0, 0), 0)
+    with pytest.raises(OutOfRangeError):
+        mod.distance((0, 0, 0), (1e300, 0, 0), 1e-300)
+    with pytest.raises(ShapeError):
+        mod.distance((0, 0), (1, 0, 0))
+    with pytest.raises(ShapeError):
+        mod.distance((0, 0, 0), ([1], 0, 0))
+    with pytest.raises(ShapeError):
+        mod.distance("123", (1, 0, 0))
+    # an array radius is a batch, even of one query
+    d1 = mod.distance((0, 0, 0), (1, 0, 0), np.array([1.0]))
+    assert isinstance(d1, np.ndarray) and d1.shape == (1,)
+    assert mod.distance((0, 0, 0), (1, 0, 0), [1.0, 2.0]).shape == (2,)

@@ -20,6 +20,7 @@ __all__ = [
     "OutOfRangeError",
     "ShortestPaths",
     "check_batch",
+    "float_entry",
     "prepare",
     "raise_out_of_range",
     "scalar_query",
@@ -82,6 +83,32 @@ def _headings_reduced(q: Array) -> Array:
         q = q.copy()
         q[big, 2] = np.fmod(q[big, 2], _TWO_PI)
     return q
+
+
+def float_entry(kernel: Any, n_args: int = 7) -> Callable[..., Any]:
+    """The compiled ``(float64,) * n_args`` specialisation of a numba kernel, callable.
+
+    Parameters
+    ----------
+    kernel : numba dispatcher
+        An ``njit`` kernel of float arguments.
+    n_args : int
+        Its number of arguments.
+
+    Returns
+    -------
+    callable
+        numba's own wrapper of that one compiled version (``Dispatcher.compile`` loads it
+        from the disk cache or compiles it). Calling it skips the dispatcher's type
+        resolution, most of the cost of a scalar call, and can never compile at run time:
+        every argument is converted as ``float(x)`` converts it (ints, bools and numpy
+        scalars run the one float64 version), and one that ``float`` refuses raises its
+        ``TypeError`` or ``ValueError``.
+    """
+    from numba import types
+
+    entry: Callable[..., Any] = kernel.compile((types.float64,) * n_args)
+    return entry
 
 
 def scalar_query(

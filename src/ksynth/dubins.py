@@ -62,7 +62,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -76,6 +76,7 @@ from ._closed_form import (
     OutOfRangeError,
     ShortestPaths,
     check_batch,
+    float_entry,
     prepare,
     raise_out_of_range,
     scalar_query,
@@ -124,6 +125,24 @@ def _k() -> ModuleType:
     if _kernels is None:
         _kernels = load("dubins")
     return _kernels
+
+
+#: The compiled float64 versions of ``distance_query`` and ``shortest_scalar`` as plain
+#: callables (:func:`~ksynth._closed_form.float_entry`), bound on first use.
+_distance_entry: Callable[..., float] | None = None
+_shortest_entry: Callable[..., tuple[Any, ...]] | None = None
+#: The argument types of the first tier of :func:`distance`.
+_SEQ = (tuple, list)
+
+
+def _entries() -> tuple[Callable[..., float], Callable[..., tuple[Any, ...]]]:
+    """Bind (once) and return the float64 entry points of the scalar kernels."""
+    global _distance_entry, _shortest_entry
+    if _distance_entry is None or _shortest_entry is None:
+        k = _k()
+        _distance_entry = float_entry(k.distance_query)
+        _shortest_entry = float_entry(k.shortest_scalar)
+    return _distance_entry, _shortest_entry
 
 
 @lru_cache(maxsize=64)
@@ -179,6 +198,25 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> dubins.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0]], radius=1.0).round(6)
     array([ 4.      , 10.283185])
     """
+    # first tier, a planner's call: two sequences of three numbers and a number, all
+    # checks in the kernel (NaN for a non-finite input, a radius <= 0 or a query out of
+    # range, which the second tier then names)
+    if type(start) in _SEQ and type(goal) in _SEQ:
+        f = _distance_entry or _entries()[0]
+        try:
+            x0, y0, t0 = start  # type: ignore[misc, str-unpack]  # a tuple or list here
+            x1, y1, t1 = goal  # type: ignore[misc, str-unpack]
+            d = f(x0, y0, t0, x1, y1, t1, radius)
+        except (TypeError, ValueError):  # not three numbers each, or an array radius
+            pass
+        else:
+            if d >= 0.0:
+                return d
+    return _distance(start, goal, radius)
+
+
+def _distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike) -> Any:
+    """:func:`distance` past its first tier: numpy arrays, errors, batches."""
     q = scalar_query(start, goal, radius)
     if q is not None:
         d = (_kernels or _k()).distance_scalar(*q)
@@ -371,7 +409,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
                 f"the leading shape is {lead} (use shortest() for batches)"
             )
         q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
-    w, t, p, s, d, bits = (_kernels or _k()).shortest_scalar(*q)
+    w, t, p, s, d, bits = (_shortest_entry or _entries()[1])(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     system, table = _system(q[6])

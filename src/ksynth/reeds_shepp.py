@@ -99,6 +99,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -112,6 +113,7 @@ from ._closed_form import (
     OutOfRangeError,
     ShortestPaths,
     check_batch,
+    float_entry,
     prepare,
     raise_out_of_range,
     scalar_query,
@@ -205,6 +207,24 @@ def _k() -> ModuleType:
     return _kernels
 
 
+#: The compiled float64 versions of ``distance_query`` and ``shortest_scalar`` as plain
+#: callables (:func:`~ksynth._closed_form.float_entry`), bound on first use.
+_distance_entry: Callable[..., float] | None = None
+_shortest_entry: Callable[..., tuple[Any, ...]] | None = None
+#: The argument types of the first tier of :func:`distance`.
+_SEQ = (tuple, list)
+
+
+def _entries() -> tuple[Callable[..., float], Callable[..., tuple[Any, ...]]]:
+    """Bind (once) and return the float64 entry points of the scalar kernels."""
+    global _distance_entry, _shortest_entry
+    if _distance_entry is None or _shortest_entry is None:
+        k = _k()
+        _distance_entry = float_entry(k.distance_query)
+        _shortest_entry = float_entry(k.shortest_scalar)
+    return _distance_entry, _shortest_entry
+
+
 @lru_cache(maxsize=64)
 def _system(radius: float) -> tuple[System, dict[str, tuple[Control, Control]]]:
     """``systems.reeds_shepp(radius)`` and, per letter, its (forward, reverse) controls,
@@ -256,6 +276,25 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> rs.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0], [0, 0, np.pi]]).round(6)
     array([4.      , 4.      , 3.141593])
     """
+    # first tier, a planner's call: two sequences of three numbers and a number, all
+    # checks in the kernel (NaN for a non-finite input, a radius <= 0 or a query out of
+    # range, which the second tier then names)
+    if type(start) in _SEQ and type(goal) in _SEQ:
+        f = _distance_entry or _entries()[0]
+        try:
+            x0, y0, t0 = start  # type: ignore[misc, str-unpack]  # a tuple or list here
+            x1, y1, t1 = goal  # type: ignore[misc, str-unpack]
+            d = f(x0, y0, t0, x1, y1, t1, radius)
+        except (TypeError, ValueError):  # not three numbers each, or an array radius
+            pass
+        else:
+            if d >= 0.0:
+                return d
+    return _distance(start, goal, radius)
+
+
+def _distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike) -> Any:
+    """:func:`distance` past its first tier: numpy arrays, errors, batches."""
     q = scalar_query(start, goal, radius)
     if q is not None:
         d = (_kernels or _k()).distance_scalar(*q)
@@ -451,7 +490,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
     else:
         q = fast
-    w, d, s0, s1, s2, s3, s4, n_tied = (_kernels or _k()).shortest_scalar(*q)
+    w, d, s0, s1, s2, s3, s4, n_tied = (_shortest_entry or _entries()[1])(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     system, gears = _system(q[6])

@@ -88,6 +88,9 @@ MIN_SCALE = 1e-150
 #: subnormal lengths, without relative precision)
 MIN_SIZE = 1e-290
 NAN = math.nan
+#: Headings beyond this (rad) are reduced with the exact ``fmod`` first (the value of
+#: ``ksynth._closed_form._MAX_ANGLE``, which the batch path applies).
+MAX_ANGLE = 1e6
 
 # sin/cos: Cody–Waite reduction by π/2 (π/2 split into two 30-bit parts and a remainder,
 # from its decimal expansion 1.57079632679489661923132169163975144209858469968755...),
@@ -455,6 +458,31 @@ def distance_scalar(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
     _, ln, scale = _words(x, y, th, e, ax)
     best = _min6(ln)
     return best * r if _in_range(ax, nz, scale, r) else NAN
+
+
+@njit(cache=True, error_model="numpy")
+def distance_query(x0, y0, t0, x1, y1, t1, r):  # pragma: no cover - compiled
+    """The scalar ``distance`` with its checks compiled in (latency-bound: the caller's only
+    test is ``d >= 0``): NaN when an input is not finite, ``r`` is not > 0 or the query is
+    out of the representable range (the caller's batch path then raises the error that
+    names it), else :func:`distance_scalar` of the query, headings beyond ``MAX_ANGLE``
+    first reduced with the exact ``fmod`` as the batch path reduces them (the same bits)."""
+    ok = (
+        math.isfinite(x0)
+        and math.isfinite(y0)
+        and math.isfinite(t0)
+        and math.isfinite(x1)
+        and math.isfinite(y1)
+        and math.isfinite(t1)
+        and math.isfinite(r)
+    )
+    if not (ok and r > 0.0):
+        return NAN
+    if abs(t0) > MAX_ANGLE:
+        t0 = np.fmod(t0, TWO_PI)
+    if abs(t1) > MAX_ANGLE:
+        t1 = np.fmod(t1, TWO_PI)
+    return distance_scalar(x0, y0, t0, x1, y1, t1, r)
 
 
 @njit(cache=True, error_model="numpy")

@@ -80,6 +80,9 @@ MAX_RATIO = 1e150
 MIN_SCALE = 1e-150
 MIN_SIZE = 1e-290
 NAN = math.nan
+#: Headings beyond this (rad) are reduced with the exact ``fmod`` first (the value of
+#: ``ksynth._closed_form._MAX_ANGLE``, which the batch path applies).
+MAX_ANGLE = 1e6
 #: A lower bound prunes a word only when it exceeds the best length by
 #: ``PRUNE_RTOL * (1 + best)`` (units of ρ; at least the tie tolerance).
 PRUNE_RTOL = 1e-8
@@ -786,6 +789,31 @@ def distance_scalar(sx, sy, st, gx, gy, gt, r):
     x, y, p, e, ax, nz = _normalise(sx, sy, st, gx, gy, gt, r)
     best = _solve(x, y, p, e, ax, lens, segs, True)
     return r * best if _in_range(x, y, p, ax, nz, r) else NAN
+
+
+@njit(cache=True)
+def distance_query(sx, sy, st, gx, gy, gt, r):
+    """The scalar ``distance`` with its checks compiled in (latency-bound: the caller's only
+    test is ``d >= 0``): NaN when an input is not finite, ``r`` is not > 0 or the query is
+    out of the representable range (the caller's batch path then raises the error that
+    names it), else :func:`distance_scalar` of the query, headings beyond ``MAX_ANGLE``
+    first reduced with the exact ``fmod`` as the batch path reduces them (the same bits)."""
+    ok = (
+        math.isfinite(sx)
+        and math.isfinite(sy)
+        and math.isfinite(st)
+        and math.isfinite(gx)
+        and math.isfinite(gy)
+        and math.isfinite(gt)
+        and math.isfinite(r)
+    )
+    if not (ok and r > 0.0):
+        return NAN
+    if abs(st) > MAX_ANGLE:
+        st = np.fmod(st, TWO_PI)
+    if abs(gt) > MAX_ANGLE:
+        gt = np.fmod(gt, TWO_PI)
+    return distance_scalar(sx, sy, st, gx, gy, gt, r)
 
 
 @njit(cache=True)
