@@ -6,7 +6,8 @@ What a sampling-based planner pays per steering call from Python. Each row times
 random pose pairs, cycled, in blocks of 100 calls; the table gives the median and the
 minimum over the blocks of the time per call (µs), OMPL's state set-up included (a
 planner fills two states per call). Goals (Dubins / RS): ``distance`` <= 1.0 / 2.0 µs,
-``shortest_path`` <= 3 / 5 µs. Prints, never asserts.
+``shortest_path`` <= 3 / 5 µs. The poses are tuples of floats, and for ``distance`` also
+``(3,)`` arrays (no OMPL column). Prints, never asserts.
 """
 
 from __future__ import annotations
@@ -48,6 +49,7 @@ def main() -> None:
     goal = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-math.pi, math.pi, n)])
     s_l = [tuple(r) for r in start.tolist()]
     g_l = [tuple(r) for r in goal.tolist()]
+    s_a, g_a = list(start), list(goal)  # (3,) arrays, as a planner holding arrays passes
     try:
         from ompl import base as ob
     except ImportError:
@@ -58,13 +60,14 @@ def main() -> None:
     )
     print(f"  {'call':34s} {'median':>8s} {'min':>8s}   {'OMPL median':>11s} {'ratio':>7s}")
     for label, mod, space_cls, goals in (
-        ("Dubins", dubins, "DubinsStateSpace", (1.0, 3.0)),
-        ("RS", rs, "ReedsSheppStateSpace", (2.0, 5.0)),
+        ("Dubins", dubins, "DubinsStateSpace", (1.0, 3.0, 1.0)),
+        ("RS", rs, "ReedsSheppStateSpace", (2.0, 5.0, 2.0)),
     ):
         mod.shortest_path(s_l[0], g_l[0])  # load the kernels
         ours = {
             "distance": lambda i, m=mod: m.distance(s_l[i], g_l[i], 1.0),
             "shortest_path": lambda i, m=mod: m.shortest_path(s_l[i], g_l[i], 1.0),
+            "distance, (3,) arrays": lambda i, m=mod: m.distance(s_a[i], g_a[i], 1.0),
         }
         theirs: dict[str, Callable[[int], object]] = {}
         if ob is not None:

@@ -27,6 +27,8 @@ def test_scalar_equals_batch_bit_for_bit(mod):
     s_l, g_l, r_l = start.tolist(), goal.tolist(), radius.tolist()
     got = [mod.distance(a, b, r) for a, b, r in zip(s_l, g_l, r_l, strict=True)]
     assert got == d.tolist()
+    # (3,) arrays and numpy scalars, as a planner holding arrays passes them
+    assert all(mod.distance(start[i], goal[i], radius[i]) == d[i] for i in range(0, n, 7))
     for i in range(0, n, 97):
         p = mod.shortest_path(s_l[i], g_l[i], r_l[i])
         ref = sp.path(i)
@@ -79,6 +81,8 @@ def test_first_tier_arguments_and_errors(mod):
         ([0, True, 0], [2, 1, 0.5], True),
         ((np.int64(0), np.float32(1), 0), (np.float64(2), 1, 0.5), np.float64(1)),
         ((0.0, 1.0, 0.0), (2.0, 1.0, 0.5), np.array(1.0)),
+        (np.array([0.0, 1, 0]), np.array([2, 1, 0.5]), 1.0),
+        (np.array([0, 1, 0]), [2, 1, 0.5], np.int64(1)),
     ]:
         d = mod.distance(s, g, r)
         assert type(d) is float and d == ref
@@ -104,6 +108,10 @@ def test_first_tier_arguments_and_errors(mod):
         mod.distance((0, 0, 0), ([1], 0, 0))
     with pytest.raises(ShapeError):
         mod.distance("123", (1, 0, 0))
+    with pytest.raises(ShapeError):
+        mod.distance((0, 0, 0), np.zeros((3, 1)))
+    with pytest.raises(NonFiniteError, match="start"):
+        mod.distance(np.array([0, math.nan, 0]), (1, 0, 0))
     # an array radius is a batch, even of one query
     d1 = mod.distance((0, 0, 0), (1, 0, 0), np.array([1.0]))
     assert isinstance(d1, np.ndarray) and d1.shape == (1,)

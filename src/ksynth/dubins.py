@@ -131,7 +131,7 @@ def _k() -> ModuleType:
 #: callables (:func:`~ksynth._closed_form.float_entry`), bound on first use.
 _distance_entry: Callable[..., float] | None = None
 _shortest_entry: Callable[..., tuple[Any, ...]] | None = None
-#: The argument types of the first tier of :func:`distance`.
+#: The pose types of the first tier of :func:`distance` (and ``(3,)`` arrays).
 _SEQ = (tuple, list)
 
 
@@ -188,6 +188,9 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     as :func:`all_words` and :func:`shortest`, so the result equals
     ``all_words(...).min(-1)`` and ``shortest(...).length`` exactly (bit for bit).
     About 40–50 ns per query on the 2-core development machine (``benchmarks/bench_dubins.py``).
+    One query (two poses as tuples, lists or ``(3,)`` arrays and a scalar radius) goes
+    straight to one compiled float64 kernel that makes the checks itself: about 0.6 µs a
+    call from Python (``benchmarks/bench_single_query.py``), the same bits as the batch.
 
     Examples
     --------
@@ -198,20 +201,28 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> dubins.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0]], radius=1.0).round(6)
     array([ 4.      , 10.283185])
     """
-    # first tier, a planner's call: two sequences of three numbers and a number, all
-    # checks in the kernel (NaN for a non-finite input, a radius <= 0 or a query out of
-    # range, which the second tier then names)
-    if type(start) in _SEQ and type(goal) in _SEQ:
-        f = _distance_entry or _entries()[0]
-        try:
-            x0, y0, t0 = start  # type: ignore[misc, str-unpack]  # a tuple or list here
-            x1, y1, t1 = goal  # type: ignore[misc, str-unpack]
-            d = f(x0, y0, t0, x1, y1, t1, radius)
-        except (TypeError, ValueError):  # not three numbers each, or an array radius
-            pass
-        else:
-            if d >= 0.0:
-                return d
+    # first tier, a planner's call: two poses (tuples, lists or (3,) arrays) and a number,
+    # every check in the kernel (NaN for a non-finite input, a radius <= 0 or a query out
+    # of range: the second tier then names the error)
+    s: Any = start
+    g: Any = goal
+    if type(s) not in _SEQ:
+        if type(s) is not np.ndarray or s.shape != (3,):
+            return _distance(start, goal, radius)
+        s = s.tolist()  # plain numbers: cheaper to unpack and convert
+    if type(g) not in _SEQ:
+        if type(g) is not np.ndarray or g.shape != (3,):
+            return _distance(start, goal, radius)
+        g = g.tolist()
+    f = _distance_entry or _entries()[0]
+    try:
+        x0, y0, t0 = s
+        x1, y1, t1 = g
+        d = f(x0, y0, t0, x1, y1, t1, radius)
+    except (TypeError, ValueError):  # not three numbers each, or an array radius
+        return _distance(start, goal, radius)
+    if d >= 0.0:
+        return d
     return _distance(start, goal, radius)
 
 
