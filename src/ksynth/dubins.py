@@ -62,7 +62,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -76,6 +76,7 @@ from ._closed_form import (
     OutOfRangeError,
     ShortestPaths,
     check_batch,
+    float_entry,
     prepare,
     raise_out_of_range,
     scalar_query,
@@ -126,6 +127,24 @@ def _k() -> ModuleType:
     return _kernels
 
 
+#: The compiled float64 versions of ``distance_query`` and ``shortest_scalar`` as plain
+#: callables (:func:`~ksynth._closed_form.float_entry`), bound on first use.
+_distance_entry: Callable[..., float] | None = None
+_shortest_entry: Callable[..., tuple[Any, ...]] | None = None
+#: The pose types of the first tier of :func:`distance` (and ``(3,)`` arrays).
+_SEQ = (tuple, list)
+
+
+def _entries() -> tuple[Callable[..., float], Callable[..., tuple[Any, ...]]]:
+    """Bind (once) and return the float64 entry points of the scalar kernels."""
+    global _distance_entry, _shortest_entry
+    if _distance_entry is None or _shortest_entry is None:
+        k = _k()
+        _distance_entry = float_entry(k.distance_query)
+        _shortest_entry = float_entry(k.shortest_scalar)
+    return _distance_entry, _shortest_entry
+
+
 @lru_cache(maxsize=64)
 def _system(radius: float) -> tuple[System, tuple[tuple[Control, Control, Control], ...]]:
     """``systems.dubins(radius)`` and the controls of each word of :data:`WORDS`, cached
@@ -169,6 +188,9 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     as :func:`all_words` and :func:`shortest`, so the result equals
     ``all_words(...).min(-1)`` and ``shortest(...).length`` exactly (bit for bit).
     About 40–50 ns per query on the 2-core development machine (``benchmarks/bench_dubins.py``).
+    One query (two poses as tuples, lists or ``(3,)`` arrays and a scalar radius) goes
+    straight to one compiled float64 kernel that makes the checks itself: about 0.6 µs a
+    call from Python (``benchmarks/bench_single_query.py``), the same bits as the batch.
 
     Examples
     --------
@@ -179,6 +201,33 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> dubins.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0]], radius=1.0).round(6)
     array([ 4.      , 10.283185])
     """
+    # first tier, a planner's call: two poses (tuples, lists or (3,) arrays) and a number,
+    # every check in the kernel (NaN for a non-finite input, a radius <= 0 or a query out
+    # of range: the second tier then names the error)
+    s: Any = start
+    g: Any = goal
+    if type(s) not in _SEQ:
+        if type(s) is not np.ndarray or s.shape != (3,):
+            return _distance(start, goal, radius)
+        s = s.tolist()  # plain numbers: cheaper to unpack and convert
+    if type(g) not in _SEQ:
+        if type(g) is not np.ndarray or g.shape != (3,):
+            return _distance(start, goal, radius)
+        g = g.tolist()
+    f = _distance_entry or _entries()[0]
+    try:
+        x0, y0, t0 = s
+        x1, y1, t1 = g
+        d = f(x0, y0, t0, x1, y1, t1, radius)
+    except (TypeError, ValueError):  # not three numbers each, or an array radius
+        return _distance(start, goal, radius)
+    if d >= 0.0:
+        return d
+    return _distance(start, goal, radius)
+
+
+def _distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike) -> Any:
+    """:func:`distance` past its first tier: numpy arrays, errors, batches."""
     q = scalar_query(start, goal, radius)
     if q is not None:
         d = (_kernels or _k()).distance_scalar(*q)
@@ -371,7 +420,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
                 f"the leading shape is {lead} (use shortest() for batches)"
             )
         q = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
-    w, t, p, s, d, bits = (_kernels or _k()).shortest_scalar(*q)
+    w, t, p, s, d, bits = (_shortest_entry or _entries()[1])(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     system, table = _system(q[6])

@@ -99,6 +99,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 from types import ModuleType
 from typing import Any
@@ -112,6 +113,7 @@ from ._closed_form import (
     OutOfRangeError,
     ShortestPaths,
     check_batch,
+    float_entry,
     prepare,
     raise_out_of_range,
     scalar_query,
@@ -205,6 +207,24 @@ def _k() -> ModuleType:
     return _kernels
 
 
+#: The compiled float64 versions of ``distance_query`` and ``shortest_scalar`` as plain
+#: callables (:func:`~ksynth._closed_form.float_entry`), bound on first use.
+_distance_entry: Callable[..., float] | None = None
+_shortest_entry: Callable[..., tuple[Any, ...]] | None = None
+#: The pose types of the first tier of :func:`distance` (and ``(3,)`` arrays).
+_SEQ = (tuple, list)
+
+
+def _entries() -> tuple[Callable[..., float], Callable[..., tuple[Any, ...]]]:
+    """Bind (once) and return the float64 entry points of the scalar kernels."""
+    global _distance_entry, _shortest_entry
+    if _distance_entry is None or _shortest_entry is None:
+        k = _k()
+        _distance_entry = float_entry(k.distance_query)
+        _shortest_entry = float_entry(k.shortest_scalar)
+    return _distance_entry, _shortest_entry
+
+
 @lru_cache(maxsize=64)
 def _system(radius: float) -> tuple[System, dict[str, tuple[Control, Control]]]:
     """``systems.reeds_shepp(radius)`` and, per letter, its (forward, reverse) controls,
@@ -245,7 +265,10 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     The minimum over the 48 words of Reeds & Shepp (1990) §8 (references §4.2). A word
     whose cheap lower bound (its straight and fixed parts plus the net turn it must still
     make) exceeds the best length found by more than ``1e-8`` relative is not evaluated;
-    the result equals ``all_words(...).min(-1)`` exactly.
+    the result equals ``all_words(...).min(-1)`` exactly. One query (two poses as tuples,
+    lists or ``(3,)`` arrays and a scalar radius) goes straight to one compiled float64
+    kernel that makes the checks itself: about 1.5 µs a call from Python
+    (``benchmarks/bench_single_query.py``), the same bits as the batch.
 
     Examples
     --------
@@ -256,6 +279,33 @@ def distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike = 1.0) -> Any:
     >>> rs.distance(np.zeros(3), [[4, 0, 0], [-4, 0, 0], [0, 0, np.pi]]).round(6)
     array([4.      , 4.      , 3.141593])
     """
+    # first tier, a planner's call: two poses (tuples, lists or (3,) arrays) and a number,
+    # every check in the kernel (NaN for a non-finite input, a radius <= 0 or a query out
+    # of range: the second tier then names the error)
+    s: Any = start
+    g: Any = goal
+    if type(s) not in _SEQ:
+        if type(s) is not np.ndarray or s.shape != (3,):
+            return _distance(start, goal, radius)
+        s = s.tolist()  # plain numbers: cheaper to unpack and convert
+    if type(g) not in _SEQ:
+        if type(g) is not np.ndarray or g.shape != (3,):
+            return _distance(start, goal, radius)
+        g = g.tolist()
+    f = _distance_entry or _entries()[0]
+    try:
+        x0, y0, t0 = s
+        x1, y1, t1 = g
+        d = f(x0, y0, t0, x1, y1, t1, radius)
+    except (TypeError, ValueError):  # not three numbers each, or an array radius
+        return _distance(start, goal, radius)
+    if d >= 0.0:
+        return d
+    return _distance(start, goal, radius)
+
+
+def _distance(start: ArrayLike, goal: ArrayLike, radius: ArrayLike) -> Any:
+    """:func:`distance` past its first tier: numpy arrays, errors, batches."""
     q = scalar_query(start, goal, radius)
     if q is not None:
         d = (_kernels or _k()).distance_scalar(*q)
@@ -451,7 +501,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, radius: float = 1.0) -> Pat
         q: tuple[float, ...] = (*map(float, st[0]), *map(float, gl[0]), float(rho[0]))
     else:
         q = fast
-    w, d, s0, s1, s2, s3, s4, n_tied = (_kernels or _k()).shortest_scalar(*q)
+    w, d, s0, s1, s2, s3, s4, n_tied = (_shortest_entry or _entries()[1])(*q)
     if d != d:
         raise_out_of_range(q[:3], q[3:6], q[6])
     system, gears = _system(q[6])
