@@ -128,11 +128,14 @@ def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
 SERIAL_ROWS = 4096
 
 
+#: Newton iterations per polish (the kernel also stops once the residual stagnates).
+NEWTON_ITERATIONS = 40
+
+
 class _Polisher:
     """Batched Newton + maximum-condition checks through the search kernels."""
 
-    def __init__(self, system: System, kmax: int, maxit: int = 40):
-        self.maxit = maxit
+    def __init__(self, system: System, kmax: int):
         tw = np.ascontiguousarray(system.twists)
         self.tw = tw
         self.rot = tw[:, 2] != 0
@@ -189,7 +192,7 @@ class _Polisher:
             numba.set_num_threads(1)
         try:
             polish_batch(self.tw, self.cb, self.rot, np.ascontiguousarray(wa, dtype=np.int64),
-                         np.ascontiguousarray(nseg, dtype=np.int64), d, m, g, self.maxit, res,
+                         np.ascontiguousarray(nseg, dtype=np.int64), d, m, g, NEWTON_ITERATIONS, res,
                          margin, lag)  # fmt: skip
         finally:
             if numba.get_num_threads() != threads:
