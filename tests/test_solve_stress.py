@@ -125,6 +125,42 @@ def test_random_bodies(kind, seed):
     assert not bad, (body.twists.tolist(), bad)
 
 
+#: Two misses found by 8 000 random-body queries (December 2026), each a search bug, not a
+#: sampling limit: ``dpsi=0.01`` missed them too. (a) A structure change whose first
+#: differing visit is a translation on its mirror branch (no residual on either side) could
+#: not be located, so the root 2e-4 beyond it (C1 C2 T0, 4.8016) was never bracketed and
+#: C1 T0 C1 (6.3824) came back. (b) An arc of two controls with one rate passes through the
+#: whirl multiplier (k = 0); a segment vanished and reappeared next to it, between two
+#: samples with one word, and the root 3e-4 before the vanishing (C1 C2 C1, 4.5430) was
+#: missed: ``SearchFailedError``.
+MISSES = [
+    (
+        [(0.7699266775776331, 0.8136978779751456, 0.0),
+         (0.1314448531738743, 0.3569048815631394, -1.3643550013070673),
+         (-0.6059437341114629, -1.9420470447416533, 1.090405680421353)],
+        (-0.35813225951136074, 2.571041906675597, -1.0600114217636722),
+        (-3.275502486628071, 3.4759535534334547, 0.059681657644192754),
+    ),
+    (
+        [(-0.5729464336128465, 0.9613090743414486, -0.0),
+         (-2.718040017217025, -0.5064286046957958, 1.3801298287260004),
+         (2.189100637738938, 1.2955869827276898, 1.3041237982983251)],
+        (3.960357455290903, 1.6684534449088786, -1.509361700036371),
+        (2.7268765164290674, 0.7286455523834356, -1.5454854259905157),
+    ),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("case", range(len(MISSES)))
+def test_found_misses(case):
+    twists, s, g = MISSES[case]
+    body = System(
+        [Control(f"{'C' if t[2] else 'T'}{q}", t) for q, t in enumerate(twists)], name="miss"
+    )
+    bad = check_body(body, [(np.array(s), np.array(g))])
+    assert not bad, bad
+
+
 @pytest.mark.skipif(not os.environ.get("KSYNTH_STRESS"), reason="set KSYNTH_STRESS=N")
 def test_stress_many_bodies():
     n = int(os.environ["KSYNTH_STRESS"])

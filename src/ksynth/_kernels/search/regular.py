@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from .common import INF, MAXSEG, internal, mod2pi
+from .common import INF, MAXSEG, TWO_PI, internal, mod2pi
 from .integrate import coef, endpoint_ok, integrate, select, visit
 from .polish import margin, polish
 from .store import add_candidate
@@ -145,6 +145,23 @@ def sample(
         out_k[nv] = q + 1
         nv += 1
     return nv, G, h
+
+
+@internal
+def whirl_angle(basis, wi, lo, hi):  # pragma: no cover - compiled
+    """The angle ψ in ``(lo, hi)`` of the whirl multiplier ``μ = (0, 0, sign ω_i)`` on the
+    arc's great circle, or NaN when the circle misses it (the two controls' rates differ)
+    or the arc does not contain it."""
+    a = basis[0, 2]
+    b = basis[1, 2]
+    if wi == 0.0 or abs(a * a + b * b - 1.0) > 1e-12:
+        return math.nan
+    pw = math.atan2(b, a) if wi > 0.0 else math.atan2(-b, -a)
+    while pw <= lo:
+        pw += TWO_PI
+    while pw - TWO_PI > lo:
+        pw -= TWO_PI
+    return pw if pw < hi else math.nan
 
 
 @internal
@@ -410,14 +427,22 @@ def scan_arc(
     # (long straight runs) and near-degenerate ones (tiny first or last segments) put
     # their roots within 1e-8 or less of these points, where the uniform step cannot
     # resolve them; decades of distance bracket the root between two samples
+    # and towards the whirl multiplier (k = 0, H = c ω_i > 0): it lies on the arc when both
+    # controls turn at one rate, every rotation ties there, and segments vanish and
+    # reappear next to it (a root 3e-4 beside such a change was missed between samples)
     nfoc = 2 + nsp
+    pw = whirl_angle(basis, tw[i, 2], lo0, hi0)
+    if not math.isnan(pw):
+        nfoc += 1
     for fq in range(nfoc):
         if fq == 0:
             f0 = lo0
         elif fq == 1:
             f0 = hi0
-        else:
+        elif fq < 2 + nsp:
             f0 = sp[fq - 2]
+        else:
+            f0 = pw
         for sgn in (-1.0, 1.0):
             if (fq == 0 and sgn < 0.0) or (fq == 1 and sgn > 0.0):
                 continue
@@ -686,12 +711,14 @@ def scan_arc(
                 break
             pm = 0.5 * (lo_ + hi_)
             # the samples' horizon: a visit that starts past it is missing there too
-            ok, _e, hm = e_at(
+            _ok, _e, hm = e_at(
                 pm, basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, nseg, Tint, np.bool_(False),
                 seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
             )  # fmt: skip
             counters[1] += 1
-            same = ok and hm == hsh
+            # the structure only: a translation visit on its mirror branch has no residual
+            # (ok False) on either side, and "ok and" made the change unlocatable
+            same = hm == hsh
             if same == (ref == a):
                 lo_ = pm
             else:
