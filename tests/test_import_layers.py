@@ -4,7 +4,8 @@ Every ``import`` in ``src/ksynth`` (module level and inside functions) is read w
 An import from a lower layer into a higher one fails the test unless it is one of the
 documented conveniences below, and those must be lazy (inside a function). The imports at
 module level must form no cycle. Within a layered subpackage (``SUBLAYERS``) a module
-imports only the modules listed before it. The checks are pure functions of the import
+imports only the modules listed before it, and so does each piece of a module split
+along its seams (``SPLITS``). The checks are pure functions of the import
 list, and ``test_the_checks_fail_on_violations`` feeds them one violation of each kind.
 """
 
@@ -40,6 +41,20 @@ LAYERS = [
 #: only the modules before it in its list; the package's ``__init__`` re-exports them.
 SUBLAYERS = {
     "ksynth.pmp": ["twists", "model", "family", "certificate", "gradients", "batch"],
+}
+
+#: Modules split along their seams: the pieces (and modules beside them that use the pieces,
+#: as ``walk``) each import (at module level or lazily) only those before them; the last,
+#: the module that was split, re-exports the pieces' names.
+SPLITS = {
+    "ksynth.synthesis.nearby": [
+        "ksynth.synthesis.poses",
+        "ksynth.synthesis.newton",
+        "ksynth.synthesis.boundary",
+        "ksynth.synthesis.walk_closed_form",
+        "ksynth.synthesis.walk",
+        "ksynth.synthesis.nearby",
+    ],
 }
 
 
@@ -142,6 +157,16 @@ def _out_of_order(imports: list[tuple[str, str, bool]]) -> list[tuple[str, str]]
     return sorted(set(bad))
 
 
+def _out_of_split_order(imports: list[tuple[str, str, bool]]) -> list[tuple[str, str]]:
+    """Imports between the pieces of a split module from one piece to one at or after it."""
+    bad = []
+    for a, b, _ in imports:
+        for order in SPLITS.values():
+            if a in order and b in order and order.index(b) > order.index(a):
+                bad.append((a, b))
+    return sorted(set(bad))
+
+
 def test_imports_run_one_way():
     not_allowed, at_top = _upward(_imports())
     assert not not_allowed, not_allowed
@@ -156,6 +181,18 @@ def test_module_level_imports_have_no_cycle():
 def test_layered_subpackages_import_in_order():
     bad = _out_of_order(_imports())
     assert not bad, bad
+
+
+def test_split_modules_import_in_order():
+    bad = _out_of_split_order(_imports())
+    assert not bad, bad
+
+
+def test_every_piece_of_a_split_module_exists():
+    for old, pieces in SPLITS.items():
+        assert pieces[-1] == old, old
+        for mod in pieces:
+            assert Path(ROOT.parent, *mod.split(".")).with_suffix(".py").exists(), mod
 
 
 def test_every_module_of_a_layered_subpackage_is_listed():
@@ -179,6 +216,8 @@ def test_the_checks_fail_on_violations():
     assert _out_of_order([*real, ("ksynth.pmp.twists", "ksynth.pmp.batch", False)]) == [
         ("ksynth.pmp.twists", "ksynth.pmp.batch")
     ]
+    late = ("ksynth.synthesis.poses", "ksynth.synthesis.nearby", False)
+    assert _out_of_split_order([*real, late]) == [late[:2]]
     try:
         _layer("ksynth.nowhere")
     except AssertionError:

@@ -19,21 +19,20 @@ import numpy as np
 
 from ..path import Path
 from ..tolerances import MAP_TIE_TOL, RESIDUAL_TOL
-from .nearby import (
+from .boundary import Boundary
+from .newton import (
     Array,
-    Boundary,
     _continue,
     _converged,
-    _from_goal_frame_vec,
     _mu_to_goal_frame,
     _reduce,
-    _relative,
     _same,
     _Sys,
     _Word,
     _word_name,
     _word_of,
 )
+from .poses import _from_goal_frame_vec, _relative
 
 __all__ = ["along_generic"]
 
