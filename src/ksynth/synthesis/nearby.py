@@ -25,7 +25,7 @@ The pieces: :mod:`ksynth.synthesis.poses` (planar poses as floats),
 and per-path state), :mod:`ksynth.synthesis.boundary` (the :class:`Boundary` record),
 :mod:`ksynth.synthesis.walk_closed_form` and :mod:`ksynth.synthesis.walk` (the walks of
 :func:`boundary_along`). This module holds the two public functions and re-exports the
-names it held before the split.
+moved names that were public or imported from it by other modules before the split.
 """
 
 from __future__ import annotations
