@@ -55,6 +55,14 @@ SPLITS = {
         "ksynth.synthesis.walk",
         "ksynth.synthesis.nearby",
     ],
+    "ksynth.synthesis.curves": [
+        "ksynth.synthesis.switching_curve",
+        "ksynth.synthesis.crossings",
+        "ksynth.synthesis.degenerate",
+        "ksynth.synthesis.cut_tracing",
+        "ksynth.synthesis.chains",
+        "ksynth.synthesis.curves",
+    ],
 }
 
 
