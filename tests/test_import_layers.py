@@ -34,7 +34,11 @@ LAYERS = [
     ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"}),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
-    ("faces", {"plot", "view", "cli", "demo", "style", "__main__"}),
+    (
+        "faces",
+        {"plot", "view", "view_data", "view_figure", "view_page", "view_path3d"}
+        | {"cli", "demo", "style", "__main__"},
+    ),
 ]
 
 #: Subpackages whose modules are layered in turn: each imports (at module level or lazily)
@@ -62,6 +66,13 @@ SPLITS = {
         "ksynth.synthesis.cut_tracing",
         "ksynth.synthesis.chains",
         "ksynth.synthesis.curves",
+    ],
+    "ksynth.view": [
+        "ksynth.view_data",
+        "ksynth.view_figure",
+        "ksynth.view_page",
+        "ksynth.view_path3d",
+        "ksynth.view",
     ],
 }
 
