@@ -21,8 +21,8 @@ ROOT = Path(__file__).resolve().parents[1] / "src" / "ksynth"
 #: (synthesis → faces).
 ALLOWED_UP = {
     ("ksynth.path", "ksynth.pmp"),
-    ("ksynth.synthesis.map", "ksynth.synthesis.plotting"),
-    ("ksynth.synthesis.map", "ksynth.view"),
+    ("ksynth.synthesis.synthesis_map", "ksynth.synthesis.plotting"),
+    ("ksynth.synthesis.synthesis_map", "ksynth.view"),
     ("ksynth.synthesis.spatial", "ksynth.synthesis.plotting"),
 }
 
@@ -66,6 +66,11 @@ SPLITS = {
         "ksynth.synthesis.cut_tracing",
         "ksynth.synthesis.chains",
         "ksynth.synthesis.curves",
+    ],
+    "ksynth.synthesis.map": [
+        "ksynth.synthesis.synthesis_map",
+        "ksynth.synthesis.grid",
+        "ksynth.synthesis.map",
     ],
     "ksynth.view": [
         "ksynth.view_data",

@@ -13,41 +13,39 @@ attains. Such cells have ``length`` ``inf``, ``word`` -1 and the empty tie class
 reason is ``SynthesisMap.status`` (codes :data:`STATUS`) and the infimum, where known,
 ``SynthesisMap.infimum``. :func:`synthesis` warns (:class:`IncompleteSynthesisWarning`)
 once per map when any cell is not ``ok``.
+
+The pieces: :mod:`ksynth.synthesis.synthesis_map` (the :class:`SynthesisMap` record, its
+convention and :data:`STATUS`) and :mod:`ksynth.synthesis.grid` (the grid's arguments and
+its memory bound); this module computes a slice and re-exports their names.
 """
 
 from __future__ import annotations
 
-import math
-import os
-import pathlib
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _validate
 from .._kernels import load
 from ..controls import System
-from ..errors import (
-    ControlSetError,
-    DimensionMismatchError,
-    DomainError,
-    NoMinimizerError,
-    NonFiniteError,
-    OutOfRangeError,
-    ShapeError,
-    UnreachableGoalError,
-)
-from ..path import Path
+from ..errors import ControlSetError, DimensionMismatchError, DomainError
 from ..tolerances import MAP_TIE_TOL
 from . import curves as _curves
+from .grid import _MIN_TURN as _MIN_TURN
+from .grid import BASE_BYTES as BASE_BYTES
+from .grid import CHUNK_CELLS, DEFAULT_MAX_MEMORY, _grid, _theta
+from .grid import CONTINUATION_BYTES_PER_CELL as CONTINUATION_BYTES_PER_CELL
+from .grid import SynthesisTooLargeError as SynthesisTooLargeError
+from .grid import _bytes_per_cell as _bytes_per_cell
+from .grid import _check_memory as _check_memory
+from .grid import _resolution as _resolution
+from .grid import estimate_memory as estimate_memory
 from .oracle import ClosedForm, Oracle, multipliers
 from .regions import Region, mask_polygons
-
-Array = NDArray[np.float64]
+from .synthesis_map import CONVENTION as CONVENTION
+from .synthesis_map import STATUS, Array, SynthesisMap
 
 __all__ = [
     "CONVENTION",
@@ -60,373 +58,9 @@ __all__ = [
     "synthesis",
 ]
 
-CONVENTION = "goal at the origin with heading 0; start (x, y, θ) varies"
-
-#: Names of the per-cell codes of :attr:`SynthesisMap.status`:
-#:
-#: 0 ``"ok"``
-#:     a shortest path exists and the cell holds it;
-#: 1 ``"unreachable"``
-#:     no path of the system reaches the goal from the cell's start
-#:     (:class:`~ksynth.errors.UnreachableGoalError`); ``infimum`` is ``inf``;
-#: 2 ``"no_minimizer"``
-#:     the shortest time is an infimum that no path attains (chattering,
-#:     :class:`~ksynth.errors.NoMinimizerError`); ``infimum`` holds it;
-#: 3 ``"not_found"``
-#:     the search found no certified path within its bounds
-#:     (:class:`~ksynth.solve.SearchFailedError`), or the reason is not recorded;
-#:     ``infimum`` is NaN (unknown).
-STATUS = ("ok", "unreachable", "no_minimizer", "not_found")
-
 
 class IncompleteSynthesisWarning(UserWarning):
     """A synthesis map has cells without a shortest path (see :data:`STATUS`)."""
-
-
-@dataclass(frozen=True, eq=False)
-class SynthesisMap:
-    """The control synthesis of a system on one orientation slice.
-
-    Attributes
-    ----------
-    system : System
-    theta : float
-        Start heading of the slice (radians); the goal is ``(0, 0, 0)``.
-    x : ndarray, shape (nx,)
-    y : ndarray, shape (ny,)
-        Grid of start positions; arrays over the grid have shape ``(ny, nx)``.
-    words : tuple of str
-        The word table; ``word`` indexes it.
-    word : ndarray of int16, shape (ny, nx)
-        The representative optimal word of each node (the first tied word in table order).
-    length : ndarray, shape (ny, nx)
-        Optimal length (time) from each start to the goal.
-    segments : ndarray, shape (ny, nx, K)
-        Signed segment lengths of the representative word.
-    tie : ndarray of int32, shape (ny, nx)
-        Index into ``tie_classes``.
-    tie_classes : tuple of frozenset of str
-        The distinct labels: sets of words within the tie tolerance.
-    k : ndarray, shape (ny, nx, 2)
-    c : ndarray, shape (ny, nx)
-        PMP multipliers ``(k1, k2, c)`` of the representative path (``H = 1``; with the
-        goal at the origin, ``c`` is also the Lagrange ``c``). NaN where the multiplier is
-        not unique (fewer than three active segments).
-    regions : tuple of Region
-        One per tie class.
-    curves : tuple of SwitchingCurve
-    unresolved : int
-        Grid edges whose change of label could not be resolved into one boundary (two
-        boundaries inside one cell); their points are not in ``curves``.
-    status : ndarray of int8, shape (ny, nx)
-        Why a cell has, or has not, a shortest path: an index into :data:`STATUS`
-        (0 ``ok``, 1 ``unreachable``, 2 ``no_minimizer``, 3 ``not_found``). Cells that are
-        not ``ok`` have ``length`` inf, ``word`` -1 and the empty tie class. Default (a
-        map built without it): ``ok`` where ``length`` is finite, ``not_found`` elsewhere.
-    infimum : ndarray, shape (ny, nx)
-        The infimum of the time to the goal (time units) where known: ``length`` where
-        ``ok``, ``inf`` where ``unreachable``, the chattering infimum where
-        ``no_minimizer``, NaN where ``not_found``. Default: ``length`` where ``ok``, NaN
-        elsewhere.
-    """
-
-    system: System
-    theta: float
-    x: Array = field(repr=False)
-    y: Array = field(repr=False)
-    words: tuple[str, ...] = field(repr=False)
-    word: NDArray[np.int16] = field(repr=False)
-    length: Array = field(repr=False)
-    segments: Array = field(repr=False)
-    tie: NDArray[np.int32] = field(repr=False)
-    tie_classes: tuple[frozenset[str], ...] = field(repr=False)
-    k: Array = field(repr=False)
-    c: Array = field(repr=False)
-    regions: tuple[Region, ...] = field(repr=False)
-    curves: tuple[_curves.SwitchingCurve, ...] = field(repr=False)
-    unresolved: int = 0
-    status: NDArray[np.int8] = field(default_factory=lambda: np.zeros((0, 0), np.int8), repr=False)
-    infimum: Array = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
-
-    def __post_init__(self) -> None:
-        shape = np.shape(self.length)
-        if np.shape(self.status) != shape:
-            st = np.where(np.isfinite(self.length), 0, STATUS.index("not_found"))
-            object.__setattr__(self, "status", st.astype(np.int8))
-        else:
-            object.__setattr__(self, "status", np.asarray(self.status, dtype=np.int8))
-        if np.shape(self.infimum) != shape:
-            inf = np.where(self.status == 0, self.length, np.nan)
-            object.__setattr__(self, "infimum", inf)
-
-    @property
-    def ok(self) -> NDArray[np.bool_]:
-        """``(ny, nx)`` bool: cells that hold a shortest path (``status == 0``)."""
-        return np.asarray(self.status == 0)
-
-    def status_counts(self) -> dict[str, int]:
-        """Number of cells of each :data:`STATUS` name (names with no cell left out)."""
-        codes, counts = np.unique(self.status, return_counts=True)
-        return {STATUS[int(c)]: int(n) for c, n in zip(codes, counts, strict=True)}
-
-    @property
-    def convention(self) -> str:
-        return CONVENTION
-
-    @property
-    def extent(self) -> tuple[float, float, float, float]:
-        return (float(self.x[0]), float(self.x[-1]), float(self.y[0]), float(self.y[-1]))
-
-    def label(self, j: int, i: int) -> frozenset[str]:
-        """The tie class at node ``(j, i)`` (row ``j`` of ``y``, column ``i`` of ``x``)."""
-        return self.tie_classes[int(self.tie[j, i])]
-
-    def region(self, label: str | frozenset[str]) -> Region:
-        """The region of a word (``"LSR"``) or tie class (``"LSL=RSR"`` or a frozenset)."""
-        key = frozenset(label.split("=")) if isinstance(label, str) else frozenset(label)
-        for r in self.regions:
-            if r.label == key:
-                return r
-        raise KeyError(
-            f"no region labelled {sorted(key)}; labels: {[r.name for r in self.regions]}"
-        )
-
-    def path(self, j: int, i: int) -> Path:
-        """The optimal path from node ``(j, i)`` to the goal.
-
-        Raises
-        ------
-        UnreachableGoalError
-            If the cell's status is ``unreachable``.
-        NoMinimizerError
-            If it is ``no_minimizer`` (the message gives the infimum).
-        SearchFailedError
-            If it is ``not_found``.
-        """
-        start = np.array([self.x[i], self.y[j], self.theta])
-        st = int(self.status[j, i])
-        if st != 0:
-            from ..solve import SearchFailedError
-
-            err = {1: UnreachableGoalError, 2: NoMinimizerError}.get(st, SearchFailedError)
-            raise err(
-                f"no shortest path from start {start.tolist()} (node ({j}, {i})) to the goal: "
-                f"status {STATUS[st]!r}, infimum {float(self.infimum[j, i])!r}"
-            )
-        w = int(self.word[j, i])
-        try:
-            oracle = ClosedForm.for_system(self.system)
-        except ControlSetError:  # a map by continuation: words of control names
-            from ..path import parse_word
-
-            names = parse_word(self.system, self.words[w]) if self.words[w] != "∅" else ()
-            segs = self.segments[j, i, : len(names)]
-            return Path(
-                self.system,
-                start,
-                [(n, float(t)) for n, t in zip(names, segs, strict=True) if t > 0],
-            )
-        return oracle.path(start, w, self.segments[j, i])
-
-    def __repr__(self) -> str:
-        kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
-        cells = "" if self.ok.all() else f", cells {self.status_counts()}"
-        return (
-            f"SynthesisMap({self.system.name}, θ={self.theta:g}, grid {len(self.x)}×{len(self.y)}, "
-            f"extent={self.extent}, {len(self.regions)} regions, curves {kinds}{cells}; "
-            f"{CONVENTION})"
-        )
-
-    # -- drawing ----------------------------------------------------------------------
-    def plot(
-        self, ax: Any = None, *, legend: bool = True, curves: bool = True,
-        vector: bool | None = None,
-    ) -> Any:  # fmt: skip
-        """Draw the regions coloured by label, the curves by kind, and the goal.
-
-        Curves in the styles of :data:`ksynth.style.CURVE_STYLE`; regions as vector
-        polygons bounded by the curves when shapely is installed (``vector=False``: the
-        grid's labels as a raster). Returns the matplotlib Axes.
-        """
-        from .plotting import plot_map
-
-        return plot_map(self, ax, legend=legend, curves=curves, vector=vector)
-
-    def vector_regions(self) -> dict[frozenset[str], Any]:
-        """The regions as shapely polygons bounded by the switching curves (needs shapely);
-        see :func:`ksynth.synthesis.vector.vector_regions`."""
-        from .vector import vector_regions
-
-        return vector_regions(self)
-
-    # -- data -------------------------------------------------------------------------
-    def to_xarray(self) -> Any:
-        """An ``xarray.Dataset`` (needs xarray); see :func:`ksynth.synthesis.io`."""
-        from .io import to_xarray
-
-        return to_xarray(self)
-
-    def to_netcdf(self, path: str) -> None:
-        """Write the map to a netCDF file (needs xarray + scipy or netCDF4)."""
-        self.to_xarray().to_netcdf(path)
-
-    def to_zarr(self, path: str) -> None:
-        """Write the map to a zarr store (needs xarray + zarr)."""
-        self.to_xarray().to_zarr(path, mode="w", consolidated=False)
-
-    def to_html(self, path: str | os.PathLike[str], *, title: str | None = None) -> pathlib.Path:
-        """Write an interactive, self-contained HTML page of this slice (needs plotly).
-
-        See :func:`ksynth.view.to_html` (hover for word, length and multipliers; click a
-        start for its optimal path). Returns the path written.
-        """
-        from ..view import to_html  # the viewer is a face above synthesis: imported on use
-
-        return to_html(self, path, title=title)
-
-
-#: Default of :func:`synthesis`'s ``max_memory``: 4 GiB.
-DEFAULT_MAX_MEMORY = 4 * 2**30
-
-
-class SynthesisTooLargeError(DomainError):
-    """The grid asked of :func:`synthesis` would need more memory than ``max_memory``."""
-
-
-def _resolution(resolution: Any) -> tuple[int, int]:
-    """``(nx, ny)`` from an int or a pair of ints, each >= 2 (else a ksynth error)."""
-    if isinstance(resolution, bool | np.bool_):
-        raise DomainError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}")
-    try:
-        res = np.atleast_1d(np.asarray(resolution))
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"resolution must be an int >= 2 or (nx, ny), got {resolution!r}") from exc
-    if res.shape == (1,):
-        res = np.array([res[0], res[0]])
-    if res.shape != (2,):
-        raise ShapeError(
-            f"resolution must be an int >= 2 or a pair (nx, ny), got shape {res.shape}: "
-            f"{resolution!r}"
-        )
-    if res.dtype.kind == "f" and not np.all(np.isfinite(res)):
-        raise NonFiniteError(f"resolution must be finite, got {resolution!r}")
-    if res.dtype.kind not in "iu" or any(isinstance(r, bool | np.bool_) for r in res.tolist()):
-        raise DomainError(
-            f"resolution must be an int >= 2 or (nx, ny) of ints, got {resolution!r} "
-            f"(dtype {res.dtype})"
-        )
-    if np.any(res < 2):
-        raise DomainError(f"resolution must be >= 2 nodes per axis, got {resolution!r}")
-    return int(res[0]), int(res[1])
-
-
-def _theta(theta: Any) -> float:
-    th = _validate.finite(theta, "theta")
-    if th.shape != ():
-        raise ShapeError(f"theta must be one heading (a scalar, radians), got shape {th.shape}")
-    turn = abs(math.remainder(float(th), 2 * math.pi))
-    if 0.0 < turn < _MIN_TURN:
-        # the node at the goal would be a turn in place by less than double precision
-        # resolves in units of the radius (the closed forms refuse such a query)
-        raise OutOfRangeError(
-            f"theta = {float(th)!r} rad is within {_MIN_TURN:g} rad of a whole turn without "
-            "being one: the start at the goal would turn in place by less than the closed "
-            "forms resolve; round theta to 0"
-        )
-    return float(th)
-
-
-#: The smallest heading change the closed forms resolve (their ``MIN_SCALE``, radians).
-_MIN_TURN = 1e-150
-
-
-def estimate_memory(system: System, resolution: int | Sequence[int]) -> int:
-    """Peak memory (bytes) that :func:`synthesis` needs for ``system`` on this grid.
-
-    Closed forms (``W`` words of at most ``K`` segments: Dubins 6 and 3, Reeds–Shepp 48
-    and 5): ``(128 + 2 W)`` bytes per cell, plus the word-length temporaries of one block
-    of :data:`CHUNK_CELLS` cells (``16 W (K + 1)`` bytes per cell of the block), plus
-    :data:`BASE_BYTES`. Measured growth of the peak resident memory between 1001² and
-    1601² grids (θ = 0, curves traced): 122 bytes per cell for Dubins, 159 for
-    Reeds–Shepp (the estimate's 140 and 224 leave room for more tie classes, whose region
-    masks take a byte per cell each), and a fixed part of about 53 MB for Reeds–Shepp.
-    Maps by continuation: :data:`CONTINUATION_BYTES_PER_CELL` per cell (Python objects
-    per node: tie sets, candidates; measured tracemalloc peak growth 680 bytes per cell
-    for the differential drive between 17² and 33²).
-
-    Parameters
-    ----------
-    system : System
-    resolution : int or (nx, ny)
-
-    Returns
-    -------
-    int
-        Estimated peak bytes.
-    """
-    nx, ny = _resolution(resolution)
-    try:
-        closed = ClosedForm.for_system(system)
-    except ControlSetError:
-        return int(CONTINUATION_BYTES_PER_CELL * nx * ny) + BASE_BYTES
-    w = len(closed.words)
-    k = max(len(letters) for letters in closed.letters)
-    block = min(CHUNK_CELLS, nx * ny) * 16 * w * (k + 1)
-    return int(_bytes_per_cell(system) * nx * ny) + block + BASE_BYTES
-
-
-#: Fixed part of :func:`estimate_memory` (curves, word tables, compiled kernels' buffers): bytes.
-BASE_BYTES = 32 * 2**20
-#: Bytes per cell of a map by continuation (see :func:`estimate_memory`).
-CONTINUATION_BYTES_PER_CELL = 2048
-
-
-def _bytes_per_cell(system: System) -> float:
-    try:
-        closed = ClosedForm.for_system(system)
-    except ControlSetError:
-        return CONTINUATION_BYTES_PER_CELL
-    return 128.0 + 2.0 * len(closed.words)
-
-
-def _check_memory(
-    need: int, cells: int, system: System, resolution: Any, max_memory: float, what: str = ""
-) -> None:
-    """Raise :class:`SynthesisTooLargeError` if ``need`` bytes exceed ``max_memory``."""
-    limit = _validate.positive(max_memory, "max_memory")
-    if limit.shape != ():
-        raise ShapeError(f"max_memory must be a scalar (bytes), got shape {limit.shape}")
-    if need > float(limit):
-        raise SynthesisTooLargeError(
-            f"resolution {resolution!r}{what} ({cells:,} cells) needs about "
-            f"{need / 2**30:.3g} GiB ({_bytes_per_cell(system):.0f} bytes per cell for "
-            f"{system.name!r}), over the limit max_memory = {float(limit) / 2**30:.3g} GiB; "
-            "lower resolution, or raise max_memory"
-        )
-
-
-def _grid(
-    extent: Sequence[float],
-    resolution: int | Sequence[int],
-    system: System | None = None,
-    max_memory: float = DEFAULT_MAX_MEMORY,
-) -> tuple[Array, Array]:
-    ext = _validate.finite(extent, "extent")
-    if ext.shape != (4,):
-        raise ShapeError(f"extent must be (xmin, xmax, ymin, ymax), got shape {ext.shape}")
-    if not (ext[0] < ext[1] and ext[2] < ext[3]):
-        raise DomainError(
-            f"extent must have xmin < xmax and ymin < ymax, got {tuple(ext.tolist())}"
-        )
-    nx, ny = _resolution(resolution)
-    if system is not None:
-        _check_memory(estimate_memory(system, (nx, ny)), nx * ny, system, resolution, max_memory)
-    dx, dy = (ext[1] - ext[0]) / (nx - 1), (ext[3] - ext[2]) / (ny - 1)
-    if not (dx > 0 and dy > 0):  # an extent too narrow for the grid to have distinct nodes
-        raise DomainError(
-            f"extent {tuple(ext.tolist())} is too narrow for resolution {(nx, ny)}: nodes coincide"
-        )
-    return np.linspace(ext[0], ext[1], nx), np.linspace(ext[2], ext[3], ny)
 
 
 def synthesis(
@@ -593,11 +227,6 @@ def synthesis(
         status=status,
         infimum=infimum,
     )
-
-
-#: Grid cells whose word lengths are evaluated at once (bounds the ``(cells, W, K)``
-#: temporaries of the closed forms).
-CHUNK_CELLS = 1 << 13
 
 
 def _closed_form_cells(
