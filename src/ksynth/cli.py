@@ -309,7 +309,7 @@ def _cmd_classify(args: argparse.Namespace) -> int:
         )
     for s in r.sides:
         print(f"  side {' = '.join(sorted(s.label))}: length {_fmt(s.length)}, k ({_fmt(s.k[0])}, "
-              f"{_fmt(s.k[1])}), c {_fmt(s.c)}, ∇T ({', '.join(_fmt(v) for v in s.value_gradient)})")  # fmt: skip
+              f"{_fmt(s.k[1])}), c {_fmt(float(s.c))}, ∇T ({', '.join(_fmt(v) for v in s.value_gradient)})")  # fmt: skip
     finite = sorted((v, w) for w, v in r.lengths.items() if np.isfinite(v))
     print("  word lengths: " + ", ".join(f"{w} {_fmt(v)}" for v, w in finite))
     return 0
