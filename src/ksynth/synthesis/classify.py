@@ -347,17 +347,45 @@ def _spatial_candidates(
     wmax = float(rate.max())
     tscale = max(2 * math.pi / wmax, 2.0 * float(np.linalg.norm(p0)) / vmax if vmax > 0 else 0.0)
     K = _kernels.load("spatial")
-    lens, ns, words, durs, _mus, _counts = K.search(
+    lens, ns, words, durs, mus, _counts = K.search(
         R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
         np.int64(dof), float(tscale), np.uint64(opts["seed"]), np.int64(opts["samples"]),
         np.int64(opts["seeds"]),
     )  # fmt: skip
     out = []
+    viol = np.zeros(3)
     for c in range(len(lens)):
-        if np.isfinite(lens[c]):
-            n = int(ns[c])
-            names = tuple(system.controls[int(words[c, j])].name for j in range(n))
-            out.append((float(lens[c]), names, np.array(durs[c, :n], float)))
+        if not np.isfinite(lens[c]):
+            continue
+        w, n, t, mu = words[c].copy(), int(ns[c]), durs[c].copy(), mus[c].copy()
+        L = float(lens[c])
+        # drop short segments (up to 5 % of the length) wherever the shorter word, solved
+        # again from these durations, ties and passes the maximum condition (as
+        # spatial_synthesis does): one path, one word
+        changed = True
+        while changed and n > 1:
+            changed = False
+            for d in sorted(range(n), key=lambda k_: float(t[k_])):
+                if t[d] > 0.05 * L:
+                    break
+                keep = [k_ for k_ in range(n) if k_ != d]
+                wv = np.zeros_like(w)
+                tv = np.zeros_like(t)
+                wv[: n - 1] = w[keep]
+                tv[: n - 1] = t[keep]
+                nv = int(K.tidy(wv, n - 1, tv, rate))
+                mv = mu.copy()
+                g = K.lagrange(wv, nv, tv[:nv], mv, R0, p0, V, W, rate, ax, cen, free, 30)
+                Lv = float(tv[:nv].sum())
+                if not g < 1e-9 or Lv > L + SPATIAL_TIE_TOL * (1.0 + L):
+                    continue
+                if K.violation(wv, nv, tv, mv, R0, p0, V, W, rate, ax, cen, free, viol) > 1e-7:
+                    continue
+                w, n, t, mu, L = wv, nv, tv, mv, Lv
+                changed = True
+                break
+        names = tuple(system.controls[int(w[j])].name for j in range(n))
+        out.append((L, names, np.array(t[:n], float)))
     if not out:
         raise SearchFailedError(f"no word of up to {nmax} segments of {system.name!r} reaches "
                                 "the goal from this start")  # fmt: skip

@@ -231,7 +231,9 @@ def _seed_3d(
         steps.append((6, "no Δk raises every control moment"))
         verdict = "potentially on a switching curve"
     den = float(mj @ mk)
-    beta = -float(mi @ mk) / den if den != 0 else None
+    # m_j ⟂ m_k (to rounding): no Δk in span(m_i, m_j) keeps Δk·m_k = 0 but m_j itself
+    orth = abs(den) <= 1e-12 * float(np.linalg.norm(mj) * np.linalg.norm(mk))
+    beta = None if orth else -float(mi @ mk) / den
     jd = None
     ddir = None
     if beta is not None:
