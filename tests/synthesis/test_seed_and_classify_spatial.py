@@ -216,6 +216,26 @@ def test_classify_3d_goal_off_the_identity_by_left_invariance():
     np.testing.assert_allclose(b.start, q, atol=1e-12)
 
 
+def test_classify_3d_free_orientation_gradient_matches_finite_differences():
+    import ksynth
+
+    q = se3.from_se2((2.0, 3.0, 0.5))
+    r = classify(car3d, q, plane="xy", free_orientation=True)
+    assert r.where == "region" and r.label == {"RS"}
+    side = r.sides[0]
+    np.testing.assert_array_equal(side.c, 0.0)  # transversality: J = g × k = 0
+    h = 1e-5
+
+    def T(p):
+        return ksynth.shortest_path(car3d, p, np.eye(4), free_orientation=True).length
+
+    for i in range(2):
+        a, b = q.copy(), q.copy()
+        a[i, 3] += h
+        b[i, 3] -= h
+        assert side.value_gradient[i] == pytest.approx((T(a) - T(b)) / (2 * h), abs=1e-6)
+
+
 # -------------------------------------------------------------------- bad input
 
 

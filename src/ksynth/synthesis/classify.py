@@ -24,7 +24,7 @@ from .oracle import ClosedForm, multipliers
 
 Array = NDArray[np.float64]
 
-__all__ = ["Classification", "Side", "classify"]
+__all__ = ["SPATIAL_TIE_TOL", "Classification", "Side", "classify"]
 
 
 @dataclass(frozen=True)
@@ -439,10 +439,19 @@ def _spatial_side(
     label: frozenset[str],
     cands: list[tuple[float, tuple[str, ...], Array]],
     floor: float,
+    free: bool = False,
 ) -> tuple[Side, Any]:
     """The side's evidence at ``start``: its shortest candidate whose word is in ``label``,
-    certified; multiplier components the Lagrange family leaves free are NaN."""
+    certified; multiplier components the Lagrange family leaves free are NaN.
+
+    With a free orientation the goal (the identity) only fixes a point: transversality
+    gives ``J = g × k = 0`` and ``H_u = k · (linear part of the spatial twist)``, so ``k``
+    solves the active segments' rows ``ξ_lin · k = 1`` (least squares; NaN where the rows
+    leave it free, all NaN if the residual exceeds ``1e-6``) and ``c = 0``; the full-pose
+    certificate does not apply.
+    """
     from ..path import Path
+    from ..pmp import spatial_twist
 
     mine = [c for c in cands if _clean_word(system, c[1], c[2], floor) in label]
     low = mine[0][0] + SPATIAL_TIE_TOL * (1.0 + mine[0][0])
@@ -451,8 +460,22 @@ def _spatial_side(
         (c for c in mine if c[0] <= low), key=lambda c: _clean_word(system, c[1], c[2], floor)
     )
     path = Path(system, start, [(system[n], float(t)) for n, t in zip(names, durs, strict=True)])
-    cert = path.certificate(1e-8)
     mu = np.full(6, np.nan)
+    if free:
+        poses = path.poses()[:-1]
+        rows = np.array([spatial_twist(c, q)[0, :3] for (c, t), q in
+                         zip(path.segments, poses, strict=True) if t > floor])  # fmt: skip
+        k, *_ = np.linalg.lstsq(rows, np.ones(len(rows)), rcond=None)
+        if np.abs(rows @ k - 1.0).max() <= 1e-6:
+            _, sv, vt = np.linalg.svd(rows)
+            rank = int(np.sum(sv > 1e-9 * float(sv[0])))
+            mu[:3] = k
+            if rank < 3:
+                mu[:3][np.abs(vt[rank:]).max(axis=0) > 1e-9] = np.nan
+            mu[3:] = 0.0
+        word = _clean_word(system, names, durs, floor)
+        return Side(label, word, L, mu[:3].copy(), mu[3:].copy(), -mu), path
+    cert = path.certificate(1e-8)
     if cert.ok:
         mu = np.concatenate([np.asarray(cert.k, float), np.asarray(cert.c, float)])
         if cert.family.dim:
@@ -533,7 +556,7 @@ def _classify_spatial(
         return st
 
     if len(distinct) == 1:
-        side, _ = _spatial_side(system, start, here, cands0, floor)
+        side, _ = _spatial_side(system, start, here, cands0, floor, free)
         return Classification("region", here, None, (side,), None, lengths, start, r)
     la, lb = distinct[0], distinct[1]
     ia = [i for i, lab in enumerate(labels) if lab == la]
@@ -545,8 +568,8 @@ def _classify_spatial(
         return min(idx, key=lambda i: abs(np.angle(np.exp(1j * (ang[i] - m)))))
 
     ja, jb = middle(ia), middle(ib)
-    side_a, _ = _spatial_side(system, pose_at(ring[ja]), la, probes[ja][1], floor)
-    side_b, _ = _spatial_side(system, pose_at(ring[jb]), lb, probes[jb][1], floor)
+    side_a, _ = _spatial_side(system, pose_at(ring[ja]), la, probes[ja][1], floor, free)
+    side_b, _ = _spatial_side(system, pose_at(ring[jb]), lb, probes[jb][1], floor, free)
     best = min(c[0] for _, cs in probes for c in cs[:1])
     if abs(side_a.length - side_b.length) > max(_curves.JUMP_RTOL * (1 + best), 1e3 * r):
         kind = "jump"

@@ -312,6 +312,17 @@ def seed_procedure(
     ([1.0, 0.8], 0.0, [[1.4, -0.5], [0.6, 0.5]])
     >>> r.verdict, round(r.beta_over_alpha, 12)
     ('inside a region', -2.333333333333)
+
+    In 3-D (the airplane's yaw ``L``, pitch ``U`` at the start, yaw ``R`` at the goal):
+
+    >>> import numpy as np
+    >>> from ksynth import se3
+    >>> q = se3.pose(1.0, 2.0, 0.5, yaw=np.pi / 2)
+    >>> r3 = seed_procedure(systems.airplane(), q, controls=("L", "U", "R"))
+    >>> r3.moments.round(12).tolist(), r3.rank, r3.null_space.shape
+    ([[2.0, 0.0, 0.0], [0.0, 1.5, -2.0], [1.0, 0.0, 0.0]], 3, (3, 6))
+    >>> (r3.k * 29).round(9).tolist(), r3.verdict
+    ([19.333333333, 6.0, -8.0], 'inside a region')
     """
     if not isinstance(system, System):
         raise UnknownControlError(f"system must be a ksynth.System, got {system!r}")
