@@ -271,10 +271,29 @@ def _spatial_slice(system: Any, args: argparse.Namespace, t0: float) -> int:
 def _cmd_classify(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from .errors import DimensionMismatchError, DomainError
     from .synthesis import classify
 
     system = _system(args.system, args.radius)
-    r = classify(system, (args.x, args.y, args.th), goal=args.goal)
+    planar_start = (args.x, args.y, args.th)
+    if system.dim == 3:
+        if args.start is None or any(v is not None for v in planar_start):
+            raise DimensionMismatchError(
+                f"{args.system} is a spatial system: give the start as --start X Y Z ROLL "
+                "PITCH YAW (no X Y TH positionals)"
+            )
+        if args.goal is not None:
+            raise DomainError("--goal is planar (X Y TH); a spatial query's goal is the identity")
+        from .geometry import se3
+
+        r = classify(system, se3.pose(*args.start), plane=args.plane)
+    else:
+        if args.start is not None or any(v is None for v in planar_start):
+            raise DimensionMismatchError(
+                f"{args.system} is a planar system: give the start as X Y TH (no --start)"
+            )
+        goal = [0.0, 0.0, 0.0] if args.goal is None else args.goal
+        r = classify(system, planar_start, goal=goal)
     if args.json:
         out = {
             "where": r.where,
@@ -287,7 +306,7 @@ def _cmd_classify(args: argparse.Namespace) -> int:
                     "word": s.word,
                     "length": s.length,
                     "k": np.nan_to_num(s.k).tolist(),
-                    "c": float(np.nan_to_num(s.c)),
+                    "c": np.nan_to_num(s.c).tolist(),
                     "value_gradient": np.nan_to_num(s.value_gradient).tolist(),
                 }
                 for s in r.sides
@@ -302,14 +321,19 @@ def _cmd_classify(args: argparse.Namespace) -> int:
     else:
         assert r.tangent is not None or r.kind != "cut"
         tangent = (
-            "" if r.tangent is None else f", tangent ({_fmt(r.tangent[0])}, {_fmt(r.tangent[1])})"
+            ""
+            if r.tangent is None
+            else f", tangent ({', '.join(_fmt(float(v)) for v in r.tangent)})"
         )
         print(
             f"on a {r.kind} curve between {' | '.join(' = '.join(sorted(s.label)) for s in r.sides)}{tangent}"
         )
     for s in r.sides:
-        print(f"  side {' = '.join(sorted(s.label))}: length {_fmt(s.length)}, k ({_fmt(s.k[0])}, "
-              f"{_fmt(s.k[1])}), c {_fmt(float(s.c))}, ∇T ({', '.join(_fmt(v) for v in s.value_gradient)})")  # fmt: skip
+        c = np.asarray(s.c, dtype=float)
+        ctext = _fmt(float(c)) if c.ndim == 0 else f"({', '.join(_fmt(float(v)) for v in c)})"
+        print(f"  side {' = '.join(sorted(s.label))}: length {_fmt(s.length)}, k "
+              f"({', '.join(_fmt(float(v)) for v in s.k)}), c {ctext}, "
+              f"∇T ({', '.join(_fmt(v) for v in s.value_gradient)})")  # fmt: skip
     finite = sorted((v, w) for w, v in r.lengths.items() if np.isfinite(v))
     print("  word lengths: " + ", ".join(f"{w} {_fmt(v)}" for v, w in finite))
     return 0
@@ -643,13 +667,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_atlas)
 
     p = _sub(sub, "classify", "inside which region, or on which curve, a start lies",
-             "ksynth classify dubins 1 1 0", "ksynth classify dubins 3 -2.0738 0 --json")  # fmt: skip
+             "ksynth classify dubins 1 1 0", "ksynth classify dubins 3 -2.0738 0 --json",
+             "ksynth classify airplane --start 3 0 1 0 0 0 --plane xz")  # fmt: skip
     p.add_argument("system", metavar="SYSTEM", help=_SYSTEM_HELP)
     # three positionals: a tuple metavar on an nargs=3 positional crashes --help on Python 3.11
     for coord, text in (("X", "start x"), ("Y", "start y"), ("TH", "start heading θ (rad)")):
-        p.add_argument(coord.lower(), metavar=coord, type=float, help=text)
-    p.add_argument("--goal", nargs=3, type=float, default=[0.0, 0.0, 0.0],
-                   metavar=("X", "Y", "TH"), help="goal pose (default 0 0 0)")  # fmt: skip
+        p.add_argument(coord.lower(), metavar=coord, type=float, nargs="?",
+                       help=text + " (planar systems)")  # fmt: skip
+    p.add_argument("--goal", nargs=3, type=float, default=None,
+                   metavar=("X", "Y", "TH"), help="goal pose (default 0 0 0; planar systems)")  # fmt: skip
+    p.add_argument("--start", nargs=6, type=float, default=None,
+                   metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
+                   help="spatial systems: the start (ksynth.se3.pose; the goal is the identity)")  # fmt: skip
+    p.add_argument("--plane", choices=("xz", "xy", "yz"), default="xz",
+                   help="spatial systems: the plane of start positions (default xz)")  # fmt: skip
     p.add_argument("--radius", type=float, help=_RADIUS_HELP)
     p.add_argument("--json", action="store_true", help="print the classification as JSON")
     p.set_defaults(func=_cmd_classify)

@@ -236,6 +236,24 @@ def test_classify_3d_free_orientation_gradient_matches_finite_differences():
         assert side.value_gradient[i] == pytest.approx((T(a) - T(b)) / (2 * h), abs=1e-6)
 
 
+def test_cli_classifies_a_spatial_start(tmp_path, capsys):
+    import json
+
+    from ksynth.cli import main
+
+    f = tmp_path / "car3d.json"
+    f.write_text(json.dumps(car3d.to_dict()))
+    assert main(["classify", str(f), "--start", "1", "1", "0", "0", "0", "0", "--plane", "xy",
+                 "--json"]) == 0  # fmt: skip
+    out = json.loads(capsys.readouterr().out)
+    assert out["where"] == "region" and out["label"] == ["LSL", "RSR"]
+    assert len(out["sides"][0]["c"]) == 3 and len(out["sides"][0]["value_gradient"]) == 6
+    assert main(["classify", str(f), "--start", "1", "1", "0", "0", "0", "0", "--plane", "xy"]) == 0
+    assert "inside the region of LSL = RSR" in capsys.readouterr().out
+    assert main(["classify", str(f), "1", "1", "0"]) != 0  # a planar start for a 3-D system
+    assert "--start" in capsys.readouterr().err
+
+
 # -------------------------------------------------------------------- bad input
 
 
