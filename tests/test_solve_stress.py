@@ -132,7 +132,10 @@ def test_random_bodies(kind, seed):
 #: C1 T0 C1 (6.3824) came back. (b) An arc of two controls with one rate passes through the
 #: whirl multiplier (k = 0); a segment vanished and reappeared next to it, between two
 #: samples with one word, and the root 3e-4 before the vanishing (C1 C2 C1, 4.5430) was
-#: missed: ``SearchFailedError``.
+#: missed: ``SearchFailedError``. (c) A middle translation vanishing at a structure
+#: change left a visit missing for 2e-13 beside it; the located change then lay within
+#: the bisection's tolerance of the sample there, counted as no change, and the bracket
+#: beyond it was dropped (T0 C3 C2, 9.4459, found only with ``dpsi=0.01``; 9.6439 before).
 MISSES = [
     (
         [(0.7699266775776331, 0.8136978779751456, 0.0),
@@ -147,6 +150,14 @@ MISSES = [
          (2.189100637738938, 1.2955869827276898, 1.3041237982983251)],
         (3.960357455290903, 1.6684534449088786, -1.509361700036371),
         (2.7268765164290674, 0.7286455523834356, -1.5454854259905157),
+    ),
+    (
+        [(1.0908204889626567, 0.044292241969631704, 0.0),
+         (0.8216916209118997, -0.8931489122568602, 0.0),
+         (-0.03736636535398423, 0.03532315429178042, 0.6551384698719482),
+         (0.13888088244317792, -1.3082824663064359, -0.7267337269584467)],
+        (0.6541646666402103, -0.35776478294645253, -0.7114209788509145),
+        (-0.7959207361742469, 0.8101076571655477, -1.6936846966764154),
     ),
 ]  # fmt: skip
 

@@ -723,8 +723,38 @@ def scan_arc(
                 lo_ = pm
             else:
                 hi_ = pm
-        if lo_ == P_psi[a] or hi_ == P_psi[b]:
+        at_a = lo_ == P_psi[a]
+        at_b = hi_ == P_psi[b]
+        if at_a and at_b:
             continue  # no change inside (a predicate that disagrees with the samples)
+        if at_a or at_b:
+            # the change lies within the bisection's tolerance of one end (a visit that
+            # vanishes for 1e-13 next to a segment of zero length): sample the other side
+            # only, and go on from it when it shows the side the predicate saw there;
+            # skipping the whole interval lost the bracket beyond the change
+            s2 = npool
+            npool += 1
+            P_psi[s2] = hi_ if at_a else lo_
+            P_nv[s2], P_G[s2], P_hw[s2] = sample(
+                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False),
+                np.bool_(False),
+                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
+                P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
+            )  # fmt: skip
+            counters[0] += 1
+            match = qd < P_nv[s2] and P_h[s2, qd] == hsh
+            if match != ((ref == b) if at_a else (ref == a)):
+                continue
+            if nst + 2 <= POOL:
+                SA[nst] = s2
+                SB[nst] = b
+                SD[nst] = maxdepth
+                nst += 1
+                SA[nst] = a
+                SB[nst] = s2
+                SD[nst] = maxdepth
+                nst += 1
+            continue
         sl = npool
         sr = npool + 1
         npool += 2
