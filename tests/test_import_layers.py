@@ -26,12 +26,23 @@ ALLOWED_UP = {
     ("ksynth.synthesis.spatial", "ksynth.synthesis.plotting"),
 }
 
+#: The pieces of ``solve`` (see ``SPLITS``).
+SOLVE = {
+    "solve_detect",
+    "solve_options",
+    "solve_finish",
+    "solve_analytic",
+    "solve_norm",
+    "solve_structural",
+    "solve_compile",
+    "solve_search",
+}
 BOTTOM = {"geometry", "errors", "_validate", "tolerances", "_compile_notice", "_numba_cache"}
 LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
     ("models", {"controls", "systems", "path"}),
-    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"}),
+    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"} | SOLVE),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (
@@ -78,6 +89,17 @@ SPLITS = {
         "ksynth.view_page",
         "ksynth.view_path3d",
         "ksynth.view",
+    ],
+    "ksynth.solve": [
+        "ksynth.solve_detect",
+        "ksynth.solve_options",
+        "ksynth.solve_finish",
+        "ksynth.solve_analytic",
+        "ksynth.solve_norm",
+        "ksynth.solve_structural",
+        "ksynth.solve_compile",
+        "ksynth.solve_search",
+        "ksynth.solve",
     ],
 }
 
