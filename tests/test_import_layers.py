@@ -90,6 +90,14 @@ SPLITS = {
         "ksynth.view_path3d",
         "ksynth.view",
     ],
+    "ksynth.synthesis.continuation": [
+        "ksynth.synthesis.solved",
+        "ksynth.synthesis.polisher",
+        "ksynth.synthesis.tie_completion",
+        "ksynth.synthesis.chattering",
+        "ksynth.synthesis.continuation_oracle",
+        "ksynth.synthesis.continuation",
+    ],
     "ksynth.solve": [
         "ksynth.solve_detect",
         "ksynth.solve_options",
