@@ -60,20 +60,25 @@ def _spatial(u, R, p, V, W, xi):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _chain_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs, Rr, pr):  # pragma: no cover
+    """:func:`chain` with its scratch ``Rr`` (3, 3) and ``pr`` (3,) given (no allocation in
+    the Levenberg–Marquardt loop); the same arithmetic, so the same numbers."""
+    Rs[0] = R0
+    ps[0] = p0
+    for i in range(n):
+        u = word[i]
+        _spatial(u, Rs[i], ps[i], V, W, xs[i])
+        _relative(u, t[i], V, RATE, AX, CEN, Rr, pr)
+        _step(Rs[i], ps[i], Rr, pr, Rs[i + 1], ps[i + 1])
+
+
+@njit(cache=True)
 def chain(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs):  # pragma: no cover
     """Poses at the segment ends (``Rs``, ``ps``: (n + 1, 3, 3), (n + 1, 3)) and the spatial
     twists ``xs`` (n, 6) of the word's segments (constant along each segment)."""
     Rr = np.empty((3, 3))
     pr = np.empty(3)
-    Rs[0] = R0
-    ps[0] = p0
-    xi = np.empty(6)
-    for i in range(n):
-        u = word[i]
-        _spatial(u, Rs[i], ps[i], V, W, xi)
-        xs[i] = xi
-        _relative(u, t[i], V, RATE, AX, CEN, Rr, pr)
-        _step(Rs[i], ps[i], Rr, pr, Rs[i + 1], ps[i + 1])
+    _chain_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs, Rr, pr)
 
 
 @njit(cache=True)
@@ -112,15 +117,17 @@ def _log_so3(R, r):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _jl_inv(r, M):  # pragma: no cover - compiled
-    """Inverse left Jacobian of SO(3) at ``r``: ``d log(R) = M ω`` for ``Ṙ = ω̂ R``."""
+def _jl_inv_ws(r, M, K):  # pragma: no cover - compiled
+    """:func:`_jl_inv` with its scratch ``K`` (3, 3) given."""
     th2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     th = math.sqrt(th2)
     if th < 1e-6:
         b = 1.0 / 12.0 + th2 / 720.0
     else:
         b = (1.0 - 0.5 * th * math.sin(th) / (1.0 - math.cos(th))) / th2
-    K = np.zeros((3, 3))
+    K[0, 0] = 0.0
+    K[1, 1] = 0.0
+    K[2, 2] = 0.0
     K[0, 1] = -r[2]
     K[0, 2] = r[1]
     K[1, 0] = r[2]
@@ -134,6 +141,12 @@ def _jl_inv(r, M):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def _jl_inv(r, M):  # pragma: no cover - compiled
+    """Inverse left Jacobian of SO(3) at ``r``: ``d log(R) = M ω`` for ``Ṙ = ω̂ R``."""
+    _jl_inv_ws(r, M, np.zeros((3, 3)))
+
+
+@njit(cache=True)
 def _cross(a, b, out):  # pragma: no cover - compiled
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
@@ -141,14 +154,11 @@ def _cross(a, b, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs):  # pragma: no cover
-    """Pose error ``e`` (q,) and its Jacobian ``E`` (q, n) in the durations; returns |e|.
-
-    ``q = 6`` (full pose: ``(p_end, log R_end)``) or 3 (``free``: ``p_end``). Column ``j``
-    is the velocity of the end point under segment ``j``'s spatial twist and (full pose)
-    ``J_l^{-1}(log R_end) ω_j``, exact derivatives of ``e``.
-    """
-    chain(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs)
+def residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3,
+                ws33):  # pragma: no cover  # fmt: skip
+    """:func:`residual` with its scratch given: ``ws3`` (4, 3), ``ws33`` (3, 3, 3); the same
+    arithmetic, no allocation."""
+    _chain_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs, ws33[0], ws3[0])
     pe = ps[n]
     for a in range(3):
         e[a] = pe[a]
@@ -159,10 +169,10 @@ def residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs):  
         E[2, j] = x[2] + x[3] * pe[1] - x[4] * pe[0]
     if free:
         return math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
-    r = np.empty(3)
+    r = ws3[1]
     _log_so3(Rs[n], r)
-    M = np.empty((3, 3))
-    _jl_inv(r, M)
+    M = ws33[1]
+    _jl_inv_ws(r, M, ws33[2])
     for a in range(3):
         e[3 + a] = r[a]
         for j in range(n):
@@ -171,6 +181,18 @@ def residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs):  
     for a in range(6):
         s += e[a] * e[a]
     return math.sqrt(s)
+
+
+@njit(cache=True)
+def residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs):  # pragma: no cover
+    """Pose error ``e`` (q,) and its Jacobian ``E`` (q, n) in the durations; returns |e|.
+
+    ``q = 6`` (full pose: ``(p_end, log R_end)``) or 3 (``free``: ``p_end``). Column ``j``
+    is the velocity of the end point under segment ``j``'s spatial twist and (full pose)
+    ``J_l^{-1}(log R_end) ω_j``, exact derivatives of ``e``.
+    """
+    return residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs,
+                       np.empty((4, 3)), np.empty((3, 3, 3)))  # fmt: skip
 
 
 @njit(cache=True)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .chain import _log_so3
 from .common import INSERT_FROM, INSERT_GAIN, KEEP, MAXN, TOL_INSERT
@@ -109,6 +109,63 @@ def refine(R0, p0, V, W, RATE, AX, CEN, free, seed_n, seed_w, seed_t):  # pragma
     return keep_len, keep_n, keep_w, keep_t, keep_mu, counts
 
 
+#: Seeds drawn before a parallel solve (bounds the scratch memory of :func:`search`).
+BLOCK = 4096
+#: Interleaved stripes of a block, split between the threads (balances slow and fast words).
+STRIPES = 64
+
+
+@njit(cache=True, parallel=True)
+def _solve_block(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt, rmu,
+                 rok):  # pragma: no cover  # fmt: skip
+    """Solve seeds ``0 .. nb - 1`` of a block, each on its own (threads over interleaved
+    stripes): :func:`solve_word`, then :func:`tidy` and solved again where that changed the
+    word. ``rok``: 0 failed, 1 solved but the tidied word failed, 2 kept (``rL``, ``rn``,
+    ``rw``, ``rt``, ``rmu``)."""
+    for s in prange(STRIPES):
+        word = np.zeros(MAXN, np.int64)
+        t = np.zeros(MAXN)
+        mu = np.zeros(6)
+        for k in range(s, nb, STRIPES):
+            n = bn[k]
+            for j in range(MAXN):
+                word[j] = bw[k, j]
+                t[j] = bt[k, j]
+            rok[k] = 0
+            L = solve_word(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free)
+            if L < np.inf:
+                rok[k] = 1
+                nn = tidy(word, n, t, RATE)
+                L2 = 0.0
+                for j in range(nn):
+                    L2 += t[j]
+                if nn != n or abs(L2 - L) > 1e-14:
+                    L2 = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
+                if L2 < np.inf:
+                    rok[k] = 2
+                    rL[k] = L2
+                    rn[k] = nn
+                    for j in range(MAXN):
+                        rw[k, j] = word[j]
+                        rt[k, j] = t[j]
+                    for a in range(6):
+                        rmu[k, a] = mu[a]
+
+
+@njit(cache=True)
+def _flush(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt, rmu, rok,
+           keep_len, keep_n, keep_w, keep_t, keep_mu, counts):  # pragma: no cover  # fmt: skip
+    """Solve a block of seeds (:func:`_solve_block`) and keep its results in seed order."""
+    if nb == 0:
+        return
+    _solve_block(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt, rmu, rok)
+    for k in range(nb):
+        if rok[k] >= 1:
+            counts[1] += 1
+        if rok[k] == 2:
+            _push(keep_len, keep_n, keep_w, keep_t, keep_mu, rL[k], rw[k], rn[k], rt[k], rmu[k])
+
+
 @njit(cache=True)
 def search(
     R0, p0, V, W, RATE, AX, CEN, OPP, free, nmax, starts, dof, tscale, seed, nsamp, nseeds
@@ -128,12 +185,21 @@ def search(
     keep_w = np.full((KEEP, MAXN), -1, np.int64)
     keep_t = np.zeros((KEEP, MAXN))
     keep_mu = np.zeros((KEEP, 6))
-    word = np.zeros(MAXN, np.int64)
-    t = np.zeros(MAXN)
-    mu = np.zeros(6)
     state = np.array([seed], np.uint64)
     counts = np.zeros(4, np.int64)
     perm = np.zeros((MAXN, max(starts, 1)), np.int64)
+    # the seeds of a block of words are drawn in order, solved in parallel (each on its
+    # own), and their results kept in the order drawn: the same keep list as one by one
+    bn = np.zeros(BLOCK, np.int64)
+    bw = np.zeros((BLOCK, MAXN), np.int64)
+    bt = np.zeros((BLOCK, MAXN))
+    rL = np.full(BLOCK, np.inf)
+    rn = np.zeros(BLOCK, np.int64)
+    rw = np.zeros((BLOCK, MAXN), np.int64)
+    rt = np.zeros((BLOCK, MAXN))
+    rmu = np.zeros((BLOCK, 6))
+    rok = np.zeros(BLOCK, np.int64)
+    nb = 0
     for n in range(1, nmax + 1):
         idx = np.zeros(n, np.int64)
         done = False
@@ -156,22 +222,17 @@ def search(
                         perm[j, r_] = tmp
                 ns = starts if n <= dof else min(starts, 4)
                 for s_ in range(ns):
+                    bn[nb] = n
                     for j in range(n):
-                        word[j] = idx[j]
+                        bw[nb, j] = idx[j]
                         r = RATE[idx[j]]
                         hi = tscale if r == 0.0 else min(tscale, 2.0 * math.pi / r)
-                        t[j] = hi * (perm[j, s_] + 0.1 + 0.8 * _uniform(state)) / starts
-                    L = solve_word(word, n, t[:n], mu, R0, p0, V, W, RATE, AX, CEN, free)
-                    if L < np.inf:
-                        counts[1] += 1
-                        nn = tidy(word, n, t, RATE)
-                        L2 = 0.0
-                        for j in range(nn):
-                            L2 += t[j]
-                        if nn != n or abs(L2 - L) > 1e-14:
-                            L2 = solve_word(word, nn, t[:nn], mu, R0, p0, V, W, RATE, AX, CEN, free)
-                        if L2 < np.inf:
-                            _push(keep_len, keep_n, keep_w, keep_t, keep_mu, L2, word, nn, t, mu)
+                        bt[nb, j] = hi * (perm[j, s_] + 0.1 + 0.8 * _uniform(state)) / starts
+                    nb += 1
+                    if nb == BLOCK:
+                        _flush(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt,
+                               rmu, rok, keep_len, keep_n, keep_w, keep_t, keep_mu, counts)  # fmt: skip
+                        nb = 0
             # next word (odometer)
             j = n - 1
             while j >= 0:
@@ -182,6 +243,8 @@ def search(
                 j -= 1
             if j < 0:
                 done = True
+    _flush(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt, rmu, rok,
+           keep_len, keep_n, keep_w, keep_t, keep_mu, counts)  # fmt: skip
     if nsamp > 0:
         # the time bound of the extremals: the best time so far, else a multiple of the
         # lower bound max(distance / fastest speed, angle / fastest rate), growing

@@ -10,14 +10,20 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import _cross, _hvalue, _relative, _step, chain, residual
+from .chain import _cross, _hvalue, _relative, _step, chain, residual_ws
 from .common import NSAMP, TOL_KKT, TOL_REACH
 
 
 @njit(cache=True)
 def _chol_solve(A, b, q, x):  # pragma: no cover - compiled
     """Solve the SPD system ``A x = b`` (q × q) by Cholesky; False if not positive."""
-    L = np.zeros((q, q))
+    return _chol_solve_ws(A, b, q, x, np.zeros((q, q)), np.empty(q))
+
+
+@njit(cache=True)
+def _chol_solve_ws(A, b, q, x, L, y):  # pragma: no cover - compiled
+    """:func:`_chol_solve` with its scratch ``L`` (q, q) and ``y`` (q,) given (the entries of
+    ``L`` it reads are the ones it writes first)."""
     for i in range(q):
         for j in range(i + 1):
             s = A[i, j]
@@ -29,7 +35,6 @@ def _chol_solve(A, b, q, x):  # pragma: no cover - compiled
                 L[i, i] = math.sqrt(s)
             else:
                 L[i, j] = s / L[j, j]
-    y = np.empty(q)
     for i in range(q):
         s = b[i]
         for k in range(i):
@@ -95,13 +100,18 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
     z = np.empty(n)
     zn = np.empty(n)
     d = np.empty(n)
+    me = np.empty(q)
+    cL = np.zeros((q, q))
+    cy = np.empty(q)
+    ws3 = np.empty((4, 3))
+    ws33 = np.empty((3, 3, 3))
     for j in range(n):
         if RATE[word[j]] == 0.0:
             t[j] = max(t[j], 0.0)
             z[j] = math.sqrt(t[j])
         else:
             z[j] = t[j]
-    f = residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs)
+    f = residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3, ws33)
     lam = 1e-4
     stall = 0
     for _ in range(maxit):
@@ -116,7 +126,9 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
                     s += E[a, j] * E[b, j] * d[j] * d[j]
                 A[a, b] = s
             A[a, a] += lam * (1.0 + A[a, a])
-        if not _chol_solve(A, -e, q, y):
+        for a in range(q):
+            me[a] = -e[a]
+        if not _chol_solve_ws(A, me, q, y, cL, cy):
             lam *= 10.0
             continue
         for j in range(n):
@@ -129,13 +141,17 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
             else:
                 zn[j] = _wrap_duration(zn[j], RATE[word[j]])
                 tn[j] = zn[j]
-        f2 = residual(word, n, tn, R0, p0, V, W, RATE, AX, CEN, free, e2, E2, Rs, ps, xs)
+        f2 = residual_ws(word, n, tn, R0, p0, V, W, RATE, AX, CEN, free, e2, E2, Rs, ps, xs,
+                         ws3, ws33)  # fmt: skip
         if f2 < f:
             stall = stall + 1 if f2 > 0.7 * f else 0
-            t[:] = tn
-            z[:] = zn
-            e[:] = e2
-            E[:, :] = E2
+            for j in range(n):
+                t[j] = tn[j]
+                z[j] = zn[j]
+            for a in range(q):
+                e[a] = e2[a]
+                for j in range(n):
+                    E[a, j] = E2[a, j]
             f = f2
             lam = max(lam * 0.2, 1e-12)
             if stall >= 6 and f > 1e-4:
@@ -213,19 +229,29 @@ def _kkt(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs): 
     returns ``|G|``. Row ``i`` of ``X`` is the spatial twist of segment ``i`` (full pose) or
     the velocity of the end point under it (free orientation, ``μ = k``)."""
     q = 3 if free else 6
-    e = np.empty(q)
-    E = np.empty((q, n))
-    residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs)
+    return _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs,
+                   np.empty(q), np.empty((q, n)), np.empty((4, 3)), np.empty((3, 3, 3)),
+                   np.empty((4, 3)))  # fmt: skip
+
+
+@njit(cache=True)
+def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, e, E, ws3,
+            ws33, cc):  # pragma: no cover  # fmt: skip
+    """:func:`_kkt` with its scratch given: ``e`` (q,), ``E`` (q, n), ``ws3`` (4, 3),
+    ``ws33`` (3, 3, 3), ``cc`` (4, 3); the same arithmetic, no allocation."""
+    q = 3 if free else 6
+    residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3, ws33)
     DG[:, :] = 0.0
     for a in range(q):
         G[a] = e[a]
         for j in range(n):
             DG[a, j] = E[a, j]
     k = mu[0:3]
-    Jm = mu[3:6] if not free else np.zeros(3)
-    c1 = np.empty(3)
-    c2 = np.empty(3)
-    c3 = np.empty(3)
+    cc[3, :] = 0.0
+    Jm = mu[3:6] if not free else cc[3]
+    c1 = cc[0]
+    c2 = cc[1]
+    c3 = cc[2]
     for i in range(n):
         xi = xs[i]
         vi = xi[0:3]
@@ -295,7 +321,13 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
     dz = np.empty(nz)
     t2 = np.empty(n)
     mu2 = np.zeros(6)
-    f = _kkt(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs)
+    ke = np.empty(q)
+    kE = np.empty((q, n))
+    ws3 = np.empty((4, 3))
+    ws33 = np.empty((3, 3, 3))
+    cc = np.empty((4, 3))
+    f = _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, ke, kE,
+                ws3, ws33, cc)  # fmt: skip
     for _ in range(maxit):
         if f < TOL_KKT:
             break
@@ -310,7 +342,8 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
                 t2[j] = _wrap_rotation(t[j] + alpha * dz[j], RATE[word[j]])
             for a in range(q):
                 mu2[a] = mu[a] + alpha * dz[n + a]
-            f2 = _kkt(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, DG2, Rs, ps, xs)
+            f2 = _kkt_ws(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, DG2, Rs, ps,
+                         xs, ke, kE, ws3, ws33, cc)  # fmt: skip
             if f2 < f:
                 ok = True
                 break
