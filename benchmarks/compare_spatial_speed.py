@@ -52,7 +52,6 @@ def goals(n_air: int, n_planar: int, seed: int) -> list[dict]:
     """The queries, as plain data: system family, start and goal (4x4), bound."""
     sys.path.insert(0, str(HERE))
     import bench_spatial as bs  # the same flights and starts as the benchmark
-
     from ksynth import se3, systems
 
     out: list[dict] = []
@@ -82,7 +81,6 @@ def worker() -> int:
     """Answer the queries named on stdin (one index a line) with JSON lines on stdout."""
     sys.path.insert(0, str(HERE))
     import bench_spatial as bs
-
     import ksynth
     from ksynth import systems
     from ksynth.errors import NoMinimizerError
@@ -189,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
     times: dict[str, dict[str, list[float]]] = {f: {"old": [], "new": []} for f in fams}
     checks = {f: dict.fromkeys(("n", "outcome", "not longer", "bound", "end", "cert"), 0)
               for f in fams}  # fmt: skip
-    stats = {f: {"shorter": 0, "equal": 0, "cert old": 0, "cert new": 0} for f in fams}
+    stats = {f: {"shorter": 0, "equal": 0, "same": 0, "cert old": 0, "cert new": 0} for f in fams}
     failed = 0
     for k, q in enumerate(qs):
         # alternate which runs first
@@ -214,6 +212,10 @@ def main(argv: list[str] | None = None) -> int:
         s = stats[f]
         s["shorter"] += b["length"] < a["length"] * (1 - 1e-9)
         s["equal"] += abs(b["length"] - a["length"]) <= 1e-9 * a["length"]
+        # the same answer to the last bit: word, length (and outcome)
+        s["same"] += (
+            a["kind"] == b["kind"] and a["word"] == b["word"] and a["length"] == b["length"]
+        )
         s["cert old"] += a["cert"]
         s["cert new"] += b["cert"]
         if not (ok_outcome and ok_long and ok_bound and ok_end and ok_cert):
@@ -226,7 +228,7 @@ def main(argv: list[str] | None = None) -> int:
     new.close()
     print(f"load after: {os.getloadavg()}")
     print(f"\n{'family':<9} {'n':>3} {'outcome':>8} {'<=old':>6} {'<=bound':>8} {'end':>4} "
-          f"{'cert':>5} {'shorter':>8} {'equal':>6} {'cert o/n':>9} {'old med':>8} "
+          f"{'cert':>5} {'shorter':>8} {'equal':>6} {'same':>5} {'cert o/n':>9} {'old med':>8} "
           f"{'old p99':>8} {'new med':>8} {'new p99':>8} {'old/new':>8}")  # fmt: skip
     for f in fams:
         c, s = checks[f], stats[f]
@@ -235,11 +237,14 @@ def main(argv: list[str] | None = None) -> int:
         om, op = _ms(times[f]["old"])
         nm, np_ = _ms(times[f]["new"])
         print(f"{f:<9} {c['n']:>3} {c['outcome']:>8} {c['not longer']:>6} {c['bound']:>8} "
-              f"{c['end']:>4} {c['cert']:>5} {s['shorter']:>8} {s['equal']:>6} "
+              f"{c['end']:>4} {c['cert']:>5} {s['shorter']:>8} {s['equal']:>6} {s['same']:>5} "
               f"{s['cert old']:>4}/{s['cert new']:<4} {om:8.1f} {op:8.1f} {nm:8.1f} {np_:8.1f} "
               f"{om / nm:8.2f}")  # fmt: skip
-    print("(counts of goals passing each check; ms per query, wall; the first query of each "
-          "worker untimed but checked)")
+    print(
+        "(counts of goals passing each check; equal: lengths within 1e-9 relative; same: the "
+        "same outcome, word and length to the last bit; ms per query, wall; the first query "
+        "of each worker untimed but checked)"
+    )
     print("FAILED" if failed else "all checks passed", f"({failed} goals failing)")
     return 1 if failed else 0
 

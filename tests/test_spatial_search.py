@@ -11,7 +11,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -353,3 +355,84 @@ def test_extremal_sampling_gives_valid_paths() -> None:
         assert p.length >= ksynth.dubins.distance(q, (0, 0, 0)) * (1 - 1e-9)
         assert p.meta["extremals"] > 0
     assert found >= 4
+
+
+def _serial_search(
+    K: Any, args: tuple[Any, ...], nmax: int, starts: int, dof: int, tscale: float, seed: int
+) -> tuple[tuple[Any, ...], int]:
+    """The enumeration of ``K.search`` written out one seed at a time (no insertion): the
+    reference its parallel blocks must reproduce exactly."""
+    from ksynth._kernels.spatial.words import _push, _uniform
+
+    R0, p0, V, W, rate, ax, cen, opp, free = args
+    m = V.shape[0]
+    keep = (np.full(K.KEEP, np.inf), np.zeros(K.KEEP, np.int64),
+            np.full((K.KEEP, K.MAXN), -1, np.int64), np.zeros((K.KEEP, K.MAXN)),
+            np.zeros((K.KEEP, 6)))  # fmt: skip
+    state = np.array([seed], np.uint64)
+    solved = 0
+    for n in range(1, nmax + 1):
+        for idx in itertools.product(range(m), repeat=n):
+            if any(idx[j] == idx[j - 1] or opp[idx[j]] == idx[j - 1] for j in range(1, n)):
+                continue
+            perm = np.zeros((n, starts), np.int64)
+            for j in range(n):
+                perm[j] = np.arange(starts)
+                for s in range(starts - 1, 0, -1):
+                    r = int(_uniform(state) * (s + 1))
+                    perm[j, s], perm[j, r] = perm[j, r], perm[j, s]
+            for s in range(starts if n <= dof else min(starts, 4)):
+                word = np.zeros(K.MAXN, np.int64)
+                t = np.zeros(K.MAXN)
+                mu = np.zeros(6)
+                for j in range(n):
+                    word[j] = idx[j]
+                    hi = tscale if rate[idx[j]] == 0 else min(tscale, 2 * math.pi / rate[idx[j]])
+                    t[j] = hi * (perm[j, s] + 0.1 + 0.8 * _uniform(state)) / starts
+                L = K.solve_word(word, n, t[:n], mu, R0, p0, V, W, rate, ax, cen, free)
+                if L < np.inf:
+                    solved += 1
+                    nn = K.tidy(word, n, t, rate)
+                    L2 = float(t[:nn].sum())
+                    if nn != n or abs(L2 - L) > 1e-14:
+                        L2 = K.solve_word(word, nn, t[:nn], mu, R0, p0, V, W, rate, ax, cen, free)
+                    if L2 < np.inf:
+                        _push(*keep, L2, word, nn, t, mu)
+    return keep, solved
+
+
+@pytest.mark.parametrize("which", ["dubins", "airplane"])
+def test_parallel_word_blocks_equal_the_serial_enumeration(which: str) -> None:
+    """``K.search`` solves the seeds of a block of words in parallel and keeps the results in
+    the order drawn: its keep list (insertion included) is the one-seed-at-a-time
+    enumeration's, bit for bit, and the same on every run."""
+    from ksynth import _kernels
+    from ksynth.spatial_search import kernel_arrays, length_unit, lie_dimension
+
+    K = _kernels.load("spatial")
+    system = _embed(systems.dubins()) if which == "dubins" else systems.airplane()
+    goal = se3.from_se2((1.5, -0.7, 2.0)) if which == "dubins" else Path(
+        system, np.eye(4), [(system["L"], 0.7), (system["U"], 0.9), (system["S"], 0.4)]
+    ).end()  # fmt: skip
+    nmax = 4 if which == "dubins" else 3
+    ell = length_unit(system)
+    V, W, rate, ax, cen, opp = kernel_arrays(system, ell)
+    dof = lie_dimension(system)
+    rel = np.linalg.inv(goal)
+    R0 = np.ascontiguousarray(rel[:3, :3])
+    p0 = np.ascontiguousarray(rel[:3, 3] / ell)
+    args = (R0, p0, V, W, rate, ax, cen, opp, False)
+    tscale = max(2 * math.pi, 2.0 * float(np.linalg.norm(p0)))
+    runs = [K.search(*args, np.int64(nmax), np.int64(8), np.int64(dof), tscale, np.uint64(3),
+                     np.int64(0), np.int64(0)) for _ in range(2)]  # fmt: skip
+    for a, b in zip(runs[0], runs[1], strict=True):
+        np.testing.assert_array_equal(a, b)
+    keep, solved = _serial_search(K, args, nmax, 8, dof, tscale, 3)
+    assert runs[0][5][1] == solved > 0
+    # the enumeration's keep list, lengthened by insertion where that shortens a candidate:
+    # insert into the serial list the same way and compare
+    counts = np.zeros(4, np.int64)
+    K.insert_stage(R0, p0, V, W, rate, ax, cen, False, *keep, counts)
+    for a, b in zip(runs[0][:5], keep, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert runs[0][5][2] == counts[2]

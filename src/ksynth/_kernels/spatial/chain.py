@@ -61,15 +61,66 @@ def _spatial(u, R, p, V, W, xi):  # pragma: no cover - compiled
 
 @njit(cache=True)
 def _chain_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs, Rr, pr):  # pragma: no cover
-    """:func:`chain` with its scratch ``Rr`` (3, 3) and ``pr`` (3,) given (no allocation in
-    the Levenberg–Marquardt loop); the same arithmetic, so the same numbers."""
-    Rs[0] = R0
-    ps[0] = p0
+    """:func:`chain` written out with scalars and explicit indices (``Rr``, ``pr`` unused):
+    the arithmetic of :func:`_spatial`, :func:`_relative` and :func:`_step` operation for
+    operation, so the same numbers, without the views and calls whose reference counting
+    dominated the Levenberg–Marquardt loop."""
+    for a in range(3):
+        ps[0, a] = p0[a]
+        for b in range(3):
+            Rs[0, a, b] = R0[a, b]
     for i in range(n):
         u = word[i]
-        _spatial(u, Rs[i], ps[i], V, W, xs[i])
-        _relative(u, t[i], V, RATE, AX, CEN, Rr, pr)
-        _step(Rs[i], ps[i], Rr, pr, Rs[i + 1], ps[i + 1])
+        # spatial twist
+        for a in range(3):
+            xs[i, 3 + a] = Rs[i, a, 0] * W[u, 0] + Rs[i, a, 1] * W[u, 1] + Rs[i, a, 2] * W[u, 2]
+            xs[i, a] = Rs[i, a, 0] * V[u, 0] + Rs[i, a, 1] * V[u, 1] + Rs[i, a, 2] * V[u, 2]
+        xs[i, 0] += ps[i, 1] * xs[i, 5] - ps[i, 2] * xs[i, 4]
+        xs[i, 1] += ps[i, 2] * xs[i, 3] - ps[i, 0] * xs[i, 5]
+        xs[i, 2] += ps[i, 0] * xs[i, 4] - ps[i, 1] * xs[i, 3]
+        ti = t[i]
+        if RATE[u] == 0.0:
+            pr0 = ti * V[u, 0]
+            pr1 = ti * V[u, 1]
+            pr2 = ti * V[u, 2]
+            for a in range(3):
+                ps[i + 1, a] = ps[i, a] + Rs[i, a, 0] * pr0 + Rs[i, a, 1] * pr1 + Rs[i, a, 2] * pr2
+                for b in range(3):
+                    # R · I, term by term as the matrix product does it
+                    Rs[i + 1, a, b] = (Rs[i, a, 0] * (1.0 if b == 0 else 0.0)
+                                       + Rs[i, a, 1] * (1.0 if b == 1 else 0.0)
+                                       + Rs[i, a, 2] * (1.0 if b == 2 else 0.0))  # fmt: skip
+            continue
+        ang = RATE[u] * ti
+        c = math.cos(ang)
+        s = math.sin(ang)
+        x = AX[u, 0]
+        y = AX[u, 1]
+        z = AX[u, 2]
+        C = 1.0 - c
+        r00 = c + x * x * C
+        r01 = x * y * C - z * s
+        r02 = x * z * C + y * s
+        r10 = y * x * C + z * s
+        r11 = c + y * y * C
+        r12 = y * z * C - x * s
+        r20 = z * x * C - y * s
+        r21 = z * y * C + x * s
+        r22 = c + z * z * C
+        c0 = CEN[u, 0]
+        c1 = CEN[u, 1]
+        c2 = CEN[u, 2]
+        pr0 = c0 - (r00 * c0 + r01 * c1 + r02 * c2)
+        pr1 = c1 - (r10 * c0 + r11 * c1 + r12 * c2)
+        pr2 = c2 - (r20 * c0 + r21 * c1 + r22 * c2)
+        for a in range(3):
+            q0 = Rs[i, a, 0]
+            q1 = Rs[i, a, 1]
+            q2 = Rs[i, a, 2]
+            ps[i + 1, a] = ps[i, a] + q0 * pr0 + q1 * pr1 + q2 * pr2
+            Rs[i + 1, a, 0] = q0 * r00 + q1 * r10 + q2 * r20
+            Rs[i + 1, a, 1] = q0 * r01 + q1 * r11 + q2 * r21
+            Rs[i + 1, a, 2] = q0 * r02 + q1 * r12 + q2 * r22
 
 
 @njit(cache=True)
@@ -159,14 +210,16 @@ def residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs,
     """:func:`residual` with its scratch given: ``ws3`` (4, 3), ``ws33`` (3, 3, 3); the same
     arithmetic, no allocation."""
     _chain_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, Rs, ps, xs, ws33[0], ws3[0])
-    pe = ps[n]
-    for a in range(3):
-        e[a] = pe[a]
+    pe0 = ps[n, 0]
+    pe1 = ps[n, 1]
+    pe2 = ps[n, 2]
+    e[0] = pe0
+    e[1] = pe1
+    e[2] = pe2
     for j in range(n):
-        x = xs[j]
-        E[0, j] = x[0] + x[4] * pe[2] - x[5] * pe[1]
-        E[1, j] = x[1] + x[5] * pe[0] - x[3] * pe[2]
-        E[2, j] = x[2] + x[3] * pe[1] - x[4] * pe[0]
+        E[0, j] = xs[j, 0] + xs[j, 4] * pe2 - xs[j, 5] * pe1
+        E[1, j] = xs[j, 1] + xs[j, 5] * pe0 - xs[j, 3] * pe2
+        E[2, j] = xs[j, 2] + xs[j, 3] * pe1 - xs[j, 4] * pe0
     if free:
         return math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
     r = ws3[1]

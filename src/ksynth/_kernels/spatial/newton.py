@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import _cross, _hvalue, _relative, _step, chain, residual_ws
+from .chain import _hvalue, _relative, _step, chain, residual_ws
 from .common import NSAMP, TOL_KKT, TOL_REACH
 
 
@@ -119,8 +119,10 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
             return f
         for j in range(n):
             d[j] = 2.0 * z[j] if RATE[word[j]] == 0.0 else 1.0
+        # the lower triangle only: the Cholesky factorisation reads no other entry (and
+        # the products are the same either way round)
         for a in range(q):
-            for b in range(q):
+            for b in range(a + 1):
                 s = 0.0
                 for j in range(n):
                     s += E[a, j] * E[b, j] * d[j] * d[j]
@@ -172,7 +174,15 @@ def solve_pivoted(A, b, x):  # pragma: no cover - compiled
     embeddings give: their out-of-plane rows and multipliers are identically zero).
     ``A`` and ``b`` are overwritten."""
     nn = A.shape[0]
-    col = np.arange(nn)
+    _solve_pivoted_ws(A, b, x, np.empty(nn, np.int64), np.empty(nn))
+
+
+@njit(cache=True)
+def _solve_pivoted_ws(A, b, x, col, y):  # pragma: no cover - compiled
+    """:func:`solve_pivoted` with its scratch ``col`` (int, n) and ``y`` (n) given."""
+    nn = A.shape[0]
+    for k in range(nn):
+        col[k] = k
     big = 0.0
     for i in range(nn):
         for j in range(nn):
@@ -213,7 +223,8 @@ def solve_pivoted(A, b, x):  # pragma: no cover - compiled
                 for j in range(k, nn):
                     A[i, j] -= f * A[k, j]
                 b[i] -= f * b[k]
-    y = np.zeros(nn)
+    for k in range(nn):
+        y[k] = 0.0
     for k in range(rank - 1, -1, -1):
         s = b[k]
         for j in range(k + 1, rank):
@@ -246,55 +257,76 @@ def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs
         G[a] = e[a]
         for j in range(n):
             DG[a, j] = E[a, j]
-    k = mu[0:3]
-    cc[3, :] = 0.0
-    Jm = mu[3:6] if not free else cc[3]
-    c1 = cc[0]
-    c2 = cc[1]
-    c3 = cc[2]
+    # scalars and explicit indices rather than views: no reference counting in the loop
+    k0 = mu[0]
+    k1 = mu[1]
+    k2 = mu[2]
+    J0 = 0.0 if free else mu[3]
+    J1 = 0.0 if free else mu[4]
+    J2 = 0.0 if free else mu[5]
+    pe0 = ps[n, 0]
+    pe1 = ps[n, 1]
+    pe2 = ps[n, 2]
     for i in range(n):
-        xi = xs[i]
-        vi = xi[0:3]
-        wi = xi[3:6]
+        vi0 = xs[i, 0]
+        vi1 = xs[i, 1]
+        vi2 = xs[i, 2]
+        wi0 = xs[i, 3]
+        wi1 = xs[i, 4]
+        wi2 = xs[i, 5]
         if free:
-            row = E[0:3, i]
-            g = k[0] * row[0] + k[1] * row[1] + k[2] * row[2] - 1.0
+            g = k0 * E[0, i] + k1 * E[1, i] + k2 * E[2, i] - 1.0
             for a in range(3):
-                DG[q + i, n + a] = row[a]
+                DG[q + i, n + a] = E[a, i]
         else:
-            g = k[0] * vi[0] + k[1] * vi[1] + k[2] * vi[2]
-            g += Jm[0] * wi[0] + Jm[1] * wi[1] + Jm[2] * wi[2] - 1.0
-            for a in range(3):
-                DG[q + i, n + a] = vi[a]
-                DG[q + i, n + 3 + a] = wi[a]
+            g = k0 * vi0 + k1 * vi1 + k2 * vi2
+            g += J0 * wi0 + J1 * wi1 + J2 * wi2 - 1.0
+            DG[q + i, n] = vi0
+            DG[q + i, n + 1] = vi1
+            DG[q + i, n + 2] = vi2
+            DG[q + i, n + 3] = wi0
+            DG[q + i, n + 4] = wi1
+            DG[q + i, n + 5] = wi2
         G[q + i] = g
         for j in range(n):
-            xj = xs[j]
-            vj = xj[0:3]
-            wj = xj[3:6]
+            vj0 = xs[j, 0]
+            vj1 = xs[j, 1]
+            vj2 = xs[j, 2]
+            wj0 = xs[j, 3]
+            wj1 = xs[j, 4]
+            wj2 = xs[j, 5]
             d = 0.0
             if j < i:
                 # ∂ξ_i/∂t_j = [ξ_j, ξ_i] = (ω_j × v_i - ω_i × v_j, ω_j × ω_i)
-                _cross(wj, vi, c1)
-                _cross(wi, vj, c2)
-                _cross(wj, wi, c3)
-                lin0 = c1[0] - c2[0]
-                lin1 = c1[1] - c2[1]
-                lin2 = c1[2] - c2[2]
+                c10 = wj1 * vi2 - wj2 * vi1
+                c11 = wj2 * vi0 - wj0 * vi2
+                c12 = wj0 * vi1 - wj1 * vi0
+                c20 = wi1 * vj2 - wi2 * vj1
+                c21 = wi2 * vj0 - wi0 * vj2
+                c22 = wi0 * vj1 - wi1 * vj0
+                c30 = wj1 * wi2 - wj2 * wi1
+                c31 = wj2 * wi0 - wj0 * wi2
+                c32 = wj0 * wi1 - wj1 * wi0
+                lin0 = c10 - c20
+                lin1 = c11 - c21
+                lin2 = c12 - c22
                 if free:
-                    pe = ps[n]
                     # the end-point velocity row: lin + ang × p_end
-                    lin0 += c3[1] * pe[2] - c3[2] * pe[1]
-                    lin1 += c3[2] * pe[0] - c3[0] * pe[2]
-                    lin2 += c3[0] * pe[1] - c3[1] * pe[0]
+                    lin0 += c31 * pe2 - c32 * pe1
+                    lin1 += c32 * pe0 - c30 * pe2
+                    lin2 += c30 * pe1 - c31 * pe0
                 else:
-                    d += Jm[0] * c3[0] + Jm[1] * c3[1] + Jm[2] * c3[2]
-                d += k[0] * lin0 + k[1] * lin1 + k[2] * lin2
+                    d += J0 * c30 + J1 * c31 + J2 * c32
+                d += k0 * lin0 + k1 * lin1 + k2 * lin2
             if free:
                 # the end point moves with every t_j: ω_i × (∂p_end/∂t_j)
-                aj = E[0:3, j]
-                _cross(wi, aj, c1)
-                d += k[0] * c1[0] + k[1] * c1[1] + k[2] * c1[2]
+                a0 = E[0, j]
+                a1 = E[1, j]
+                a2 = E[2, j]
+                c10 = wi1 * a2 - wi2 * a1
+                c11 = wi2 * a0 - wi0 * a2
+                c12 = wi0 * a1 - wi1 * a0
+                d += k0 * c10 + k1 * c11 + k2 * c12
             DG[q + i, j] = d
     s = 0.0
     for a in range(q + n):
@@ -326,6 +358,8 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
     ws3 = np.empty((4, 3))
     ws33 = np.empty((3, 3, 3))
     cc = np.empty((4, 3))
+    pcol = np.empty(nz, np.int64)
+    py = np.empty(nz)
     f = _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, ke, kE,
                 ws3, ws33, cc)  # fmt: skip
     for _ in range(maxit):
@@ -334,7 +368,7 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
         for a in range(nz):
             G2[a] = -G[a]
         DG2[:, :] = DG
-        solve_pivoted(DG2, G2, dz)
+        _solve_pivoted_ws(DG2, G2, dz, pcol, py)
         alpha = 1.0
         ok = False
         for _h in range(12):
