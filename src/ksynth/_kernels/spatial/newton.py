@@ -249,15 +249,50 @@ def _kkt(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs): 
 def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, e, E, ws3,
             ws33, cc):  # pragma: no cover  # fmt: skip
     """:func:`_kkt` with its scratch given: ``e`` (q,), ``E`` (q, n), ``ws3`` (4, 3),
-    ``ws33`` (3, 3, 3), ``cc`` (4, 3); the same arithmetic, no allocation."""
+    ``ws33`` (3, 3, 3), ``cc`` (4, 3, unused); the same arithmetic, no allocation."""
+    f = _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, e, E, ws3,
+                   ws33)  # fmt: skip
+    _kkt_jacobian(n, mu, free, DG, ps, xs, E)
+    return f
+
+
+@njit(cache=True)
+def _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, e, E, ws3,
+               ws33):  # pragma: no cover  # fmt: skip
+    """``G`` of :func:`_kkt` and ``|G|``, leaving the chain (``Rs``, ``ps``, ``xs``) and the
+    pose-error Jacobian ``E`` of ``t`` in the scratch for :func:`_kkt_jacobian`."""
     q = 3 if free else 6
     residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3, ws33)
-    DG[:, :] = 0.0
     for a in range(q):
         G[a] = e[a]
+    k0 = mu[0]
+    k1 = mu[1]
+    k2 = mu[2]
+    J0 = 0.0 if free else mu[3]
+    J1 = 0.0 if free else mu[4]
+    J2 = 0.0 if free else mu[5]
+    for i in range(n):
+        if free:
+            g = k0 * E[0, i] + k1 * E[1, i] + k2 * E[2, i] - 1.0
+        else:
+            g = k0 * xs[i, 0] + k1 * xs[i, 1] + k2 * xs[i, 2]
+            g += J0 * xs[i, 3] + J1 * xs[i, 4] + J2 * xs[i, 5] - 1.0
+        G[q + i] = g
+    s = 0.0
+    for a in range(q + n):
+        s += G[a] * G[a]
+    return math.sqrt(s)
+
+
+@njit(cache=True)
+def _kkt_jacobian(n, mu, free, DG, ps, xs, E):  # pragma: no cover - compiled
+    """The Jacobian ``DG`` of :func:`_kkt` at the point :func:`_kkt_value` last evaluated
+    (its ``ps``, ``xs``, ``E``), scalars and explicit indices rather than views."""
+    q = 3 if free else 6
+    DG[:, :] = 0.0
+    for a in range(q):
         for j in range(n):
             DG[a, j] = E[a, j]
-    # scalars and explicit indices rather than views: no reference counting in the loop
     k0 = mu[0]
     k1 = mu[1]
     k2 = mu[2]
@@ -275,19 +310,15 @@ def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs
         wi1 = xs[i, 4]
         wi2 = xs[i, 5]
         if free:
-            g = k0 * E[0, i] + k1 * E[1, i] + k2 * E[2, i] - 1.0
             for a in range(3):
                 DG[q + i, n + a] = E[a, i]
         else:
-            g = k0 * vi0 + k1 * vi1 + k2 * vi2
-            g += J0 * wi0 + J1 * wi1 + J2 * wi2 - 1.0
             DG[q + i, n] = vi0
             DG[q + i, n + 1] = vi1
             DG[q + i, n + 2] = vi2
             DG[q + i, n + 3] = wi0
             DG[q + i, n + 4] = wi1
             DG[q + i, n + 5] = wi2
-        G[q + i] = g
         for j in range(n):
             vj0 = xs[j, 0]
             vj1 = xs[j, 1]
@@ -328,10 +359,6 @@ def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs
                 c12 = wi0 * a1 - wi1 * a0
                 d += k0 * c10 + k1 * c11 + k2 * c12
             DG[q + i, j] = d
-    s = 0.0
-    for a in range(q + n):
-        s += G[a] * G[a]
-    return math.sqrt(s)
 
 
 @njit(cache=True)
@@ -357,14 +384,16 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
     kE = np.empty((q, n))
     ws3 = np.empty((4, 3))
     ws33 = np.empty((3, 3, 3))
-    cc = np.empty((4, 3))
     pcol = np.empty(nz, np.int64)
     py = np.empty(nz)
-    f = _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, ke, kE,
-                ws3, ws33, cc)  # fmt: skip
+    # the Jacobian only where a step starts (not at trial points the line search rejects):
+    # the scratch holds the chain of the last point evaluated, which is the current one
+    f = _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, ke, kE,
+                   ws3, ws33)  # fmt: skip
     for _ in range(maxit):
         if f < TOL_KKT:
             break
+        _kkt_jacobian(n, mu, free, DG, ps, xs, kE)
         for a in range(nz):
             G2[a] = -G[a]
         DG2[:, :] = DG
@@ -376,8 +405,8 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
                 t2[j] = _wrap_rotation(t[j] + alpha * dz[j], RATE[word[j]])
             for a in range(q):
                 mu2[a] = mu[a] + alpha * dz[n + a]
-            f2 = _kkt_ws(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, DG2, Rs, ps,
-                         xs, ke, kE, ws3, ws33, cc)  # fmt: skip
+            f2 = _kkt_value(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, Rs, ps,
+                            xs, ke, kE, ws3, ws33)  # fmt: skip
             if f2 < f:
                 ok = True
                 break
@@ -388,7 +417,6 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
         mu[:] = mu2
         f = f2
         G[:] = G2
-        DG[:, :] = DG2
     for j in range(n):
         if t[j] < -1e-12:
             return np.inf
