@@ -361,7 +361,7 @@ def _serial_search(
     K: Any, args: tuple[Any, ...], nmax: int, starts: int, dof: int, tscale: float, seed: int
 ) -> tuple[tuple[Any, ...], int]:
     """The enumeration of ``K.search`` written out one seed at a time (no insertion): the
-    reference its parallel blocks must reproduce exactly."""
+    reference its blocks must reproduce exactly."""
     from ksynth._kernels.spatial.words import _push, _uniform
 
     R0, p0, V, W, rate, ax, cen, opp, free = args
@@ -402,9 +402,9 @@ def _serial_search(
 
 
 @pytest.mark.parametrize("which", ["dubins", "airplane"])
-def test_parallel_word_blocks_equal_the_serial_enumeration(which: str) -> None:
-    """``K.search`` solves the seeds of a block of words in parallel and keeps the results in
-    the order drawn: its keep list (insertion included) is the one-seed-at-a-time
+def test_word_blocks_equal_the_one_seed_at_a_time_enumeration(which: str) -> None:
+    """``K.search`` draws the seeds of a block of words, solves them (in stripes, each on its
+    own) and then keeps the results in the order drawn: its keep list (insertion included) is the one-seed-at-a-time
     enumeration's, bit for bit, and the same on every run."""
     from ksynth import _kernels
     from ksynth.spatial_search import kernel_arrays, length_unit, lie_dimension

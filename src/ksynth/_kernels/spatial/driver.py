@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .chain import _log_so3
 from .common import INSERT_FROM, INSERT_GAIN, KEEP, MAXN, TOL_INSERT
@@ -109,20 +109,22 @@ def refine(R0, p0, V, W, RATE, AX, CEN, free, seed_n, seed_w, seed_t):  # pragma
     return keep_len, keep_n, keep_w, keep_t, keep_mu, counts
 
 
-#: Seeds drawn before a parallel solve (bounds the scratch memory of :func:`search`).
+#: Seeds drawn, then solved, then kept, a block at a time (bounds the scratch of :func:`search`).
 BLOCK = 4096
-#: Interleaved stripes of a block, split between the threads (balances slow and fast words).
+#: Interleaved stripes of a block (the unit a parallel loop would split between threads).
 STRIPES = 64
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _solve_block(nb, bn, bw, bt, R0, p0, V, W, RATE, AX, CEN, free, rL, rn, rw, rt, rmu,
                  rok):  # pragma: no cover  # fmt: skip
-    """Solve seeds ``0 .. nb - 1`` of a block, each on its own (threads over interleaved
-    stripes): :func:`solve_word`, then :func:`tidy` and solved again where that changed the
-    word. ``rok``: 0 failed, 1 solved but the tidied word failed, 2 kept (``rL``, ``rn``,
-    ``rw``, ``rt``, ``rmu``)."""
-    for s in prange(STRIPES):
+    """Solve seeds ``0 .. nb - 1`` of a block, each on its own (in interleaved stripes):
+    :func:`solve_word`, then :func:`tidy` and solved again where that changed the word.
+    ``rok``: 0 failed, 1 solved but the tidied word failed, 2 kept (``rL``, ``rn``, ``rw``,
+    ``rt``, ``rmu``). Serial: a ``prange`` over the stripes gives the same answers but was
+    no faster on a shared 2-core machine, and numba's OpenMP layer then kills forked
+    children that search again (docs/spatial_search.md, "Speed")."""
+    for s in range(STRIPES):
         word = np.zeros(MAXN, np.int64)
         t = np.zeros(MAXN)
         mu = np.zeros(6)
@@ -188,8 +190,8 @@ def search(
     state = np.array([seed], np.uint64)
     counts = np.zeros(4, np.int64)
     perm = np.zeros((MAXN, max(starts, 1)), np.int64)
-    # the seeds of a block of words are drawn in order, solved in parallel (each on its
-    # own), and their results kept in the order drawn: the same keep list as one by one
+    # the seeds of a block of words are drawn in order, solved (each on its own), and their
+    # results kept in the order drawn: the same keep list as one seed after another
     bn = np.zeros(BLOCK, np.int64)
     bw = np.zeros((BLOCK, MAXN), np.int64)
     bt = np.zeros((BLOCK, MAXN))
