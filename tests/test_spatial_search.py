@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import sys
 from typing import Any
 
 import numpy as np
@@ -436,3 +437,21 @@ def test_word_blocks_equal_the_one_seed_at_a_time_enumeration(which: str) -> Non
     for a, b in zip(runs[0][:5], keep, strict=True):
         np.testing.assert_array_equal(a, b)
     assert runs[0][5][2] == counts[2]
+
+
+def _embedded_dubins_length(x: float) -> float:
+    car = _embed(systems.dubins())
+    return float(ksynth.shortest_path(car, se3.from_se2((x, 2.0, 0.5)), np.eye(4)).length)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork start method")
+def test_a_forked_process_searches_after_this_one_did() -> None:
+    """The search runs on one thread: a process forked after a search can search again (a
+    numba ``prange`` under GNU OpenMP would terminate the child)."""
+    import multiprocessing
+
+    here = _embedded_dubins_length(1.0)
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        there = pool.map_async(_embedded_dubins_length, [1.0, 1.5]).get(timeout=120)
+    assert there[0] == here
+    assert there[1] > 0
