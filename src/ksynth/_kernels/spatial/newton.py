@@ -10,14 +10,20 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import _cross, _hvalue, _relative, _step, chain, residual
+from .chain import _hvalue, _relative, _step, chain, residual_ws
 from .common import NSAMP, TOL_KKT, TOL_REACH
 
 
 @njit(cache=True)
 def _chol_solve(A, b, q, x):  # pragma: no cover - compiled
     """Solve the SPD system ``A x = b`` (q × q) by Cholesky; False if not positive."""
-    L = np.zeros((q, q))
+    return _chol_solve_ws(A, b, q, x, np.zeros((q, q)), np.empty(q))
+
+
+@njit(cache=True)
+def _chol_solve_ws(A, b, q, x, L, y):  # pragma: no cover - compiled
+    """:func:`_chol_solve` with its scratch ``L`` (q, q) and ``y`` (q,) given (the entries of
+    ``L`` it reads are the ones it writes first)."""
     for i in range(q):
         for j in range(i + 1):
             s = A[i, j]
@@ -29,7 +35,6 @@ def _chol_solve(A, b, q, x):  # pragma: no cover - compiled
                 L[i, i] = math.sqrt(s)
             else:
                 L[i, j] = s / L[j, j]
-    y = np.empty(q)
     for i in range(q):
         s = b[i]
         for k in range(i):
@@ -95,13 +100,18 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
     z = np.empty(n)
     zn = np.empty(n)
     d = np.empty(n)
+    me = np.empty(q)
+    cL = np.zeros((q, q))
+    cy = np.empty(q)
+    ws3 = np.empty((4, 3))
+    ws33 = np.empty((3, 3, 3))
     for j in range(n):
         if RATE[word[j]] == 0.0:
             t[j] = max(t[j], 0.0)
             z[j] = math.sqrt(t[j])
         else:
             z[j] = t[j]
-    f = residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs)
+    f = residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3, ws33)
     lam = 1e-4
     stall = 0
     for _ in range(maxit):
@@ -109,14 +119,18 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
             return f
         for j in range(n):
             d[j] = 2.0 * z[j] if RATE[word[j]] == 0.0 else 1.0
+        # the lower triangle only: the Cholesky factorisation reads no other entry (and
+        # the products are the same either way round)
         for a in range(q):
-            for b in range(q):
+            for b in range(a + 1):
                 s = 0.0
                 for j in range(n):
                     s += E[a, j] * E[b, j] * d[j] * d[j]
                 A[a, b] = s
             A[a, a] += lam * (1.0 + A[a, a])
-        if not _chol_solve(A, -e, q, y):
+        for a in range(q):
+            me[a] = -e[a]
+        if not _chol_solve_ws(A, me, q, y, cL, cy):
             lam *= 10.0
             continue
         for j in range(n):
@@ -129,13 +143,17 @@ def reach(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragma: no c
             else:
                 zn[j] = _wrap_duration(zn[j], RATE[word[j]])
                 tn[j] = zn[j]
-        f2 = residual(word, n, tn, R0, p0, V, W, RATE, AX, CEN, free, e2, E2, Rs, ps, xs)
+        f2 = residual_ws(word, n, tn, R0, p0, V, W, RATE, AX, CEN, free, e2, E2, Rs, ps, xs,
+                         ws3, ws33)  # fmt: skip
         if f2 < f:
             stall = stall + 1 if f2 > 0.7 * f else 0
-            t[:] = tn
-            z[:] = zn
-            e[:] = e2
-            E[:, :] = E2
+            for j in range(n):
+                t[j] = tn[j]
+                z[j] = zn[j]
+            for a in range(q):
+                e[a] = e2[a]
+                for j in range(n):
+                    E[a, j] = E2[a, j]
             f = f2
             lam = max(lam * 0.2, 1e-12)
             if stall >= 6 and f > 1e-4:
@@ -156,7 +174,15 @@ def solve_pivoted(A, b, x):  # pragma: no cover - compiled
     embeddings give: their out-of-plane rows and multipliers are identically zero).
     ``A`` and ``b`` are overwritten."""
     nn = A.shape[0]
-    col = np.arange(nn)
+    _solve_pivoted_ws(A, b, x, np.empty(nn, np.int64), np.empty(nn))
+
+
+@njit(cache=True)
+def _solve_pivoted_ws(A, b, x, col, y):  # pragma: no cover - compiled
+    """:func:`solve_pivoted` with its scratch ``col`` (int, n) and ``y`` (n) given."""
+    nn = A.shape[0]
+    for k in range(nn):
+        col[k] = k
     big = 0.0
     for i in range(nn):
         for j in range(nn):
@@ -197,7 +223,8 @@ def solve_pivoted(A, b, x):  # pragma: no cover - compiled
                 for j in range(k, nn):
                     A[i, j] -= f * A[k, j]
                 b[i] -= f * b[k]
-    y = np.zeros(nn)
+    for k in range(nn):
+        y[k] = 0.0
     for k in range(rank - 1, -1, -1):
         s = b[k]
         for j in range(k + 1, rank):
@@ -213,67 +240,125 @@ def _kkt(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs): 
     returns ``|G|``. Row ``i`` of ``X`` is the spatial twist of segment ``i`` (full pose) or
     the velocity of the end point under it (free orientation, ``μ = k``)."""
     q = 3 if free else 6
-    e = np.empty(q)
-    E = np.empty((q, n))
-    residual(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs)
-    DG[:, :] = 0.0
+    return _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs,
+                   np.empty(q), np.empty((q, n)), np.empty((4, 3)), np.empty((3, 3, 3)),
+                   np.empty((4, 3)))  # fmt: skip
+
+
+@njit(cache=True)
+def _kkt_ws(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs, e, E, ws3,
+            ws33, cc):  # pragma: no cover  # fmt: skip
+    """:func:`_kkt` with its scratch given: ``e`` (q,), ``E`` (q, n), ``ws3`` (4, 3),
+    ``ws33`` (3, 3, 3), ``cc`` (4, 3, unused); the same arithmetic, no allocation."""
+    f = _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, e, E, ws3,
+                   ws33)  # fmt: skip
+    _kkt_jacobian(n, mu, free, DG, ps, xs, E)
+    return f
+
+
+@njit(cache=True)
+def _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, e, E, ws3,
+               ws33):  # pragma: no cover  # fmt: skip
+    """``G`` of :func:`_kkt` and ``|G|``, leaving the chain (``Rs``, ``ps``, ``xs``) and the
+    pose-error Jacobian ``E`` of ``t`` in the scratch for :func:`_kkt_jacobian`."""
+    q = 3 if free else 6
+    residual_ws(word, n, t, R0, p0, V, W, RATE, AX, CEN, free, e, E, Rs, ps, xs, ws3, ws33)
     for a in range(q):
         G[a] = e[a]
-        for j in range(n):
-            DG[a, j] = E[a, j]
-    k = mu[0:3]
-    Jm = mu[3:6] if not free else np.zeros(3)
-    c1 = np.empty(3)
-    c2 = np.empty(3)
-    c3 = np.empty(3)
+    k0 = mu[0]
+    k1 = mu[1]
+    k2 = mu[2]
+    J0 = 0.0 if free else mu[3]
+    J1 = 0.0 if free else mu[4]
+    J2 = 0.0 if free else mu[5]
     for i in range(n):
-        xi = xs[i]
-        vi = xi[0:3]
-        wi = xi[3:6]
         if free:
-            row = E[0:3, i]
-            g = k[0] * row[0] + k[1] * row[1] + k[2] * row[2] - 1.0
-            for a in range(3):
-                DG[q + i, n + a] = row[a]
+            g = k0 * E[0, i] + k1 * E[1, i] + k2 * E[2, i] - 1.0
         else:
-            g = k[0] * vi[0] + k[1] * vi[1] + k[2] * vi[2]
-            g += Jm[0] * wi[0] + Jm[1] * wi[1] + Jm[2] * wi[2] - 1.0
-            for a in range(3):
-                DG[q + i, n + a] = vi[a]
-                DG[q + i, n + 3 + a] = wi[a]
+            g = k0 * xs[i, 0] + k1 * xs[i, 1] + k2 * xs[i, 2]
+            g += J0 * xs[i, 3] + J1 * xs[i, 4] + J2 * xs[i, 5] - 1.0
         G[q + i] = g
-        for j in range(n):
-            xj = xs[j]
-            vj = xj[0:3]
-            wj = xj[3:6]
-            d = 0.0
-            if j < i:
-                # ∂ξ_i/∂t_j = [ξ_j, ξ_i] = (ω_j × v_i - ω_i × v_j, ω_j × ω_i)
-                _cross(wj, vi, c1)
-                _cross(wi, vj, c2)
-                _cross(wj, wi, c3)
-                lin0 = c1[0] - c2[0]
-                lin1 = c1[1] - c2[1]
-                lin2 = c1[2] - c2[2]
-                if free:
-                    pe = ps[n]
-                    # the end-point velocity row: lin + ang × p_end
-                    lin0 += c3[1] * pe[2] - c3[2] * pe[1]
-                    lin1 += c3[2] * pe[0] - c3[0] * pe[2]
-                    lin2 += c3[0] * pe[1] - c3[1] * pe[0]
-                else:
-                    d += Jm[0] * c3[0] + Jm[1] * c3[1] + Jm[2] * c3[2]
-                d += k[0] * lin0 + k[1] * lin1 + k[2] * lin2
-            if free:
-                # the end point moves with every t_j: ω_i × (∂p_end/∂t_j)
-                aj = E[0:3, j]
-                _cross(wi, aj, c1)
-                d += k[0] * c1[0] + k[1] * c1[1] + k[2] * c1[2]
-            DG[q + i, j] = d
     s = 0.0
     for a in range(q + n):
         s += G[a] * G[a]
     return math.sqrt(s)
+
+
+@njit(cache=True)
+def _kkt_jacobian(n, mu, free, DG, ps, xs, E):  # pragma: no cover - compiled
+    """The Jacobian ``DG`` of :func:`_kkt` at the point :func:`_kkt_value` last evaluated
+    (its ``ps``, ``xs``, ``E``), scalars and explicit indices rather than views."""
+    q = 3 if free else 6
+    DG[:, :] = 0.0
+    for a in range(q):
+        for j in range(n):
+            DG[a, j] = E[a, j]
+    k0 = mu[0]
+    k1 = mu[1]
+    k2 = mu[2]
+    J0 = 0.0 if free else mu[3]
+    J1 = 0.0 if free else mu[4]
+    J2 = 0.0 if free else mu[5]
+    pe0 = ps[n, 0]
+    pe1 = ps[n, 1]
+    pe2 = ps[n, 2]
+    for i in range(n):
+        vi0 = xs[i, 0]
+        vi1 = xs[i, 1]
+        vi2 = xs[i, 2]
+        wi0 = xs[i, 3]
+        wi1 = xs[i, 4]
+        wi2 = xs[i, 5]
+        if free:
+            for a in range(3):
+                DG[q + i, n + a] = E[a, i]
+        else:
+            DG[q + i, n] = vi0
+            DG[q + i, n + 1] = vi1
+            DG[q + i, n + 2] = vi2
+            DG[q + i, n + 3] = wi0
+            DG[q + i, n + 4] = wi1
+            DG[q + i, n + 5] = wi2
+        for j in range(n):
+            vj0 = xs[j, 0]
+            vj1 = xs[j, 1]
+            vj2 = xs[j, 2]
+            wj0 = xs[j, 3]
+            wj1 = xs[j, 4]
+            wj2 = xs[j, 5]
+            d = 0.0
+            if j < i:
+                # ∂ξ_i/∂t_j = [ξ_j, ξ_i] = (ω_j × v_i - ω_i × v_j, ω_j × ω_i)
+                c10 = wj1 * vi2 - wj2 * vi1
+                c11 = wj2 * vi0 - wj0 * vi2
+                c12 = wj0 * vi1 - wj1 * vi0
+                c20 = wi1 * vj2 - wi2 * vj1
+                c21 = wi2 * vj0 - wi0 * vj2
+                c22 = wi0 * vj1 - wi1 * vj0
+                c30 = wj1 * wi2 - wj2 * wi1
+                c31 = wj2 * wi0 - wj0 * wi2
+                c32 = wj0 * wi1 - wj1 * wi0
+                lin0 = c10 - c20
+                lin1 = c11 - c21
+                lin2 = c12 - c22
+                if free:
+                    # the end-point velocity row: lin + ang × p_end
+                    lin0 += c31 * pe2 - c32 * pe1
+                    lin1 += c32 * pe0 - c30 * pe2
+                    lin2 += c30 * pe1 - c31 * pe0
+                else:
+                    d += J0 * c30 + J1 * c31 + J2 * c32
+                d += k0 * lin0 + k1 * lin1 + k2 * lin2
+            if free:
+                # the end point moves with every t_j: ω_i × (∂p_end/∂t_j)
+                a0 = E[0, j]
+                a1 = E[1, j]
+                a2 = E[2, j]
+                c10 = wi1 * a2 - wi2 * a1
+                c11 = wi2 * a0 - wi0 * a2
+                c12 = wi0 * a1 - wi1 * a0
+                d += k0 * c10 + k1 * c11 + k2 * c12
+            DG[q + i, j] = d
 
 
 @njit(cache=True)
@@ -295,14 +380,24 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
     dz = np.empty(nz)
     t2 = np.empty(n)
     mu2 = np.zeros(6)
-    f = _kkt(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, DG, Rs, ps, xs)
+    ke = np.empty(q)
+    kE = np.empty((q, n))
+    ws3 = np.empty((4, 3))
+    ws33 = np.empty((3, 3, 3))
+    pcol = np.empty(nz, np.int64)
+    py = np.empty(nz)
+    # the Jacobian only where a step starts (not at trial points the line search rejects):
+    # the scratch holds the chain of the last point evaluated, which is the current one
+    f = _kkt_value(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, G, Rs, ps, xs, ke, kE,
+                   ws3, ws33)  # fmt: skip
     for _ in range(maxit):
         if f < TOL_KKT:
             break
+        _kkt_jacobian(n, mu, free, DG, ps, xs, kE)
         for a in range(nz):
             G2[a] = -G[a]
         DG2[:, :] = DG
-        solve_pivoted(DG2, G2, dz)
+        _solve_pivoted_ws(DG2, G2, dz, pcol, py)
         alpha = 1.0
         ok = False
         for _h in range(12):
@@ -310,7 +405,8 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
                 t2[j] = _wrap_rotation(t[j] + alpha * dz[j], RATE[word[j]])
             for a in range(q):
                 mu2[a] = mu[a] + alpha * dz[n + a]
-            f2 = _kkt(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, DG2, Rs, ps, xs)
+            f2 = _kkt_value(word, n, t2, mu2, R0, p0, V, W, RATE, AX, CEN, free, G2, Rs, ps,
+                            xs, ke, kE, ws3, ws33)  # fmt: skip
             if f2 < f:
                 ok = True
                 break
@@ -321,7 +417,6 @@ def lagrange(word, n, t, mu, R0, p0, V, W, RATE, AX, CEN, free, maxit):  # pragm
         mu[:] = mu2
         f = f2
         G[:] = G2
-        DG[:, :] = DG2
     for j in range(n):
         if t[j] < -1e-12:
             return np.inf
