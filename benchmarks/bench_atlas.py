@@ -1,6 +1,7 @@
 """Atlas speed and memory on dask (issue 12): Dubins to zarr, diff drive 2 workers vs 1, RSS.
 
-Figures (each a fresh ``LocalCluster`` of worker processes, one thread each, unless said):
+Figures (each a fresh ``LocalCluster`` of worker processes, one thread each, as
+``ksynth.atlas`` starts it, unless said):
 
 * a 512×512×128 Dubins atlas written to zarr (goal <= 10 s), the call's wall time with
   the cluster's start, and again on a cluster already started;
@@ -9,8 +10,10 @@ Figures (each a fresh ``LocalCluster`` of worker processes, one thread each, unl
 * peak resident memory (``ru_maxrss``) of the client process and of each worker for the
   Dubins atlas at 512²×128 and at 1001²×64: bounded by the chunk, not the grid.
 
-Run: ``python benchmarks/bench_atlas.py [--dd-resolution N] [--quick]``. Prints a table;
-asserts nothing. Store folders are made in a temporary directory and removed.
+Run: ``python benchmarks/bench_atlas.py [--dd-resolution N] [--quick] [--dubins-only]``.
+Prints a table; asserts nothing. Old against new, alternated, with the stores compared:
+``benchmarks/compare_atlas.py``; one block inside and outside a worker:
+``benchmarks/diag_atlas_worker.py``. Store folders are made in a temporary directory and removed.
 """
 
 from __future__ import annotations
@@ -33,9 +36,13 @@ def _rss_mb() -> float:
 
 
 def _cluster(n: int):
-    from distributed import Client, LocalCluster
+    """The cluster ``ksynth.atlas`` itself starts (``local_cluster``: glibc's default malloc
+    in the workers, not dask's ``MALLOC_TRIM_THRESHOLD_``; see docs/atlas.md)."""
+    from distributed import Client
 
-    cl = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+    from ksynth.synthesis.atlas import local_cluster
+
+    cl = local_cluster(n)
     return cl, Client(cl)
 
 
@@ -103,11 +110,14 @@ def main() -> None:
     ap.add_argument("--dd-resolution", type=int, default=21)
     ap.add_argument("--dd-slices", type=int, default=64)
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
+    ap.add_argument("--dubins-only", action="store_true", help="only the 512x512x128 Dubins part")
     args = ap.parse_args()
     rows: list[tuple[str, str]] = []
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        if args.quick:
+        if args.dubins_only:
+            parts = [(dubins_to_zarr, 512, 128)]
+        elif args.quick:
             parts = [(dubins_to_zarr, 128, 16), (diff_drive_scaling, 9, 8)]
         else:
             parts = [(dubins_to_zarr, 512, 128), (dubins_to_zarr, 1001, 64),

@@ -276,3 +276,32 @@ def test_reeds_shepp_ties_at_theta_1_match_synthesis(cluster):
         for i in range(201)
     )
     assert bad == 0
+
+
+def _malloc_env():
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
+
+
+def test_own_cluster_workers_run_without_dask_malloc_trim(monkeypatch, tmp_path):
+    # issue 12: dask's nanny exports MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+    # sliding mmap threshold (every chunk array a fresh mmap: ~4x the page faults, ~20 %
+    # more CPU per chunk); it also leaves it in the client's environment, where later
+    # workers would inherit it. ksynth's own cluster starts its workers without it.
+    from distributed import Client
+
+    from ksynth.synthesis.atlas import local_cluster
+
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")  # as an earlier cluster leaves it
+    cl = local_cluster(1)
+    c = Client(cl)
+    try:
+        assert list(c.run(_malloc_env).values()) == [None]
+        assert list(c.run(lambda: os.environ.get("OMP_NUM_THREADS")).values()) == ["1"]
+        s = systems.dubins()
+        ds = ksynth.atlas(s, [0.0, 1.0], resolution=21, client=c, store=tmp_path / "a.zarr",
+                          progress=False)  # fmt: skip
+        assert_matches_synthesis(ds, s, (-4, 4, -4, 4), 21)
+    finally:
+        c.close()
+        cl.close()
+    assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # the caller's environment kept

@@ -388,6 +388,36 @@ class _Progress:
             print(msg, file=sys.stderr, flush=True)
 
 
+#: glibc's malloc setting that dask's nanny exports to its workers by default
+#: (``distributed.nanny.pre-spawn-environ``); ksynth's own cluster starts without it.
+MALLOC_TRIM = "MALLOC_TRIM_THRESHOLD_"
+
+
+def local_cluster(workers: int) -> Any:
+    """The ``LocalCluster`` that :func:`atlas` starts: ``workers`` processes, one thread each.
+
+    Its workers run with glibc's default malloc: dask's nanny exports
+    ``MALLOC_TRIM_THRESHOLD_=65536`` to its workers, and an explicit trim threshold turns
+    off glibc's sliding mmap threshold, so every array over 128 KiB is a fresh ``mmap``
+    whose pages fault in on first touch (a ``(4, 256, 256)`` Dubins chunk: 30 000 page
+    faults instead of 7 000, about 20 % more CPU; ``benchmarks/diag_atlas_worker.py``).
+    The nanny also leaves the variable in this process's environment, which later spawned
+    workers inherit, so it is removed from the environment while the workers start and put
+    back after. A cluster given by ``client=`` is used as it is.
+    """
+    import dask
+    from distributed import LocalCluster
+
+    had = os.environ.pop(MALLOC_TRIM, None)
+    try:
+        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{MALLOC_TRIM}": None}):
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                dashboard_address=":0")  # fmt: skip
+    finally:
+        if had is not None:
+            os.environ[MALLOC_TRIM] = had
+
+
 @contextmanager
 def _client(client: Any, workers: int | None) -> Iterator[Any]:
     """The given client, a client of the scheduler at an address, or a new LocalCluster."""
@@ -403,11 +433,7 @@ def _client(client: Any, workers: int | None) -> Iterator[Any]:
         finally:
             c.close()
         return
-    from distributed import LocalCluster
-
-    n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")  # fmt: skip
+    cluster = local_cluster(workers or os.cpu_count() or 1)
     c = Client(cluster)
     try:
         yield c
