@@ -76,8 +76,11 @@ def _run(src: str, store: Path, res: int, nt: int, script: Path) -> dict[str, fl
 
 def compare(a: Path, b: Path) -> tuple[int, list[str]]:
     """Arrays compared and the names of those that differ."""
+    import warnings
+
     import zarr
 
+    warnings.filterwarnings("ignore", message="Object at .ksynth is not recognized")
     ga = zarr.open_group(str(a), mode="r", zarr_format=2, use_consolidated=False)
     gb = zarr.open_group(str(b), mode="r", zarr_format=2, use_consolidated=False)
     names = sorted(k for k, _ in ga.arrays())
