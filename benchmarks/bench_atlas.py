@@ -4,7 +4,9 @@ Figures (each a fresh ``LocalCluster`` of worker processes, one thread each, as
 ``ksynth.atlas`` starts it, unless said):
 
 * a 512×512×128 Dubins atlas written to zarr (goal <= 10 s), the call's wall time with
-  the cluster's start, and again on a cluster already started;
+  the cluster's start, and again on a cluster already started (and warmed: its workers
+  have loaded the kernels, 1–3 s each, outside the timing — a benchmark choice; the first
+  figure is what a user waits);
 * a 64-slice differential-drive atlas by continuation on 2 workers vs 1 (goal >= 1.7×), at
   ``--dd-resolution`` (default 21: 201² slices take about 15 s each, i.e. 16 min a run);
 * peak resident memory (``ru_maxrss``) of the client process and of each worker for the

@@ -400,7 +400,7 @@ def local_cluster(workers: int) -> Any:
     ``MALLOC_TRIM_THRESHOLD_=65536`` to its workers, and an explicit trim threshold turns
     off glibc's sliding mmap threshold, so every array over 128 KiB is a fresh ``mmap``
     whose pages fault in on first touch (a ``(4, 256, 256)`` Dubins chunk: 30 000 page
-    faults instead of 7 000, about 20 % more CPU; ``benchmarks/diag_atlas_worker.py``).
+    faults instead of 7 000, 25–30 % more CPU; ``benchmarks/diag_atlas_worker.py``).
     The nanny also leaves the variable in this process's environment, which later spawned
     workers inherit, so it is removed from the environment while the workers start and put
     back after. A cluster given by ``client=`` is used as it is.
