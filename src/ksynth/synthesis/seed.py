@@ -127,6 +127,24 @@ def _t(v: Array) -> str:
     return "(" + ", ".join(f"{float(x):.12g}" for x in np.asarray(v).ravel()) + ")"
 
 
+def _steps_3_to_7(
+    steps: list[tuple[int, str]], names: tuple[str, str, str], ms: Array, dk: Array | None
+) -> tuple[Array | None, str]:
+    """Log steps 3–7 (a feasible k; the Δk basis; the raising test's result ``dk``) and
+    return ``(dk, verdict)``; shared by the planar and the spatial procedure."""
+    ui, uj, uk = names
+    mi, mj, mk = ms
+    steps.append((3, "a feasible k exists: test further"))
+    steps.append((4, f"Δk basis from ∇_k h: {ui} {_t(mi)}, {uj} {_t(mj)}, {uk} {_t(mk)}"))
+    steps.append((5, "Δk = Σ α_i ∇_k h(u_i)"))
+    if dk is not None:
+        steps.append((6, f"Δk = {_t(dk)} raises every control moment"))
+        steps.append((7, "not on a switching curve: inside a control synthesis region"))
+        return dk, "inside a region"
+    steps.append((6, "no Δk raises every control moment"))
+    return None, "potentially on a switching curve"
+
+
 def _raising(ms: Array) -> Array | None:
     """A unit ``d`` with ``d·m > 0`` for every row of ``ms``, or None (exact 2-D test).
 
@@ -218,18 +236,8 @@ def _seed_3d(
     cval = sol[3:] + 0.0
     steps.append((2, f"k·m + ω̂·c = 1 for all three, rank {rank}: a {6 - rank}-dimensional "
                      f"family; least-norm k = {_t(k)}, c = {_t(cval)}"))  # fmt: skip
-    steps.append((3, "a feasible k exists: test further"))
     mi, mj, mk = ms
-    steps.append((4, f"Δk basis from ∇_k h: {ui} {_t(mi)}, {uj} {_t(mj)}, {uk} {_t(mk)}"))
-    steps.append((5, "Δk = Σ α_i ∇_k h(u_i)"))
-    dk = _raising_3d(ms)
-    if dk is not None:
-        steps.append((6, f"Δk = {_t(dk)} raises every control moment"))
-        steps.append((7, "not on a switching curve: inside a control synthesis region"))
-        verdict = "inside a region"
-    else:
-        steps.append((6, "no Δk raises every control moment"))
-        verdict = "potentially on a switching curve"
+    dk, verdict = _steps_3_to_7(steps, (ui, uj, uk), ms, _raising_3d(ms))
     den = float(mj @ mk)
     # m_j ⟂ m_k (to rounding): no Δk in span(m_i, m_j) keeps Δk·m_k = 0 but m_j itself
     orth = abs(den) <= 1e-12 * float(np.linalg.norm(mj) * np.linalg.norm(mk))
@@ -374,17 +382,7 @@ def seed_procedure(
         return SeedProcedure(q, g, controls, ms, om, a, det, False, None, None, None,
                              "not on a switching curve", steps=tuple(steps), rank=rank,
                              null_space=null)  # fmt: skip
-    steps.append((3, "a feasible k exists: test further"))
-    steps.append((4, f"Δk basis from ∇_k h: {ui} {_t(mi)}, {uj} {_t(mj)}, {uk} {_t(mk)}"))
-    steps.append((5, "Δk = Σ α_i ∇_k h(u_i)"))
-    dk = _raising(ms)
-    if dk is not None:
-        steps.append((6, f"Δk = {_t(dk)} raises every control moment"))
-        steps.append((7, "not on a switching curve: inside a control synthesis region"))
-        verdict = "inside a region"
-    else:
-        steps.append((6, "no Δk raises every control moment"))
-        verdict = "potentially on a switching curve"
+    dk, verdict = _steps_3_to_7(steps, (ui, uj, uk), ms, _raising(ms))
     # Steps 8–10 are computed in both cases, so every intermediate value is reported.
     den = float(mj @ mk)
     beta = -float(mi @ mk) / den if den != 0 else None
