@@ -379,14 +379,17 @@ def scan_arc(
         at_b = hi_ == P_psi[b]
         if at_a and at_b:
             continue  # no change inside (a predicate that disagrees with the samples)
-        if at_a or at_b:
-            # the change lies within the bisection's tolerance of one end (a visit that
-            # vanishes for 1e-13 next to a segment of zero length): sample the other side
-            # only, and go on from it when it shows the side the predicate saw there;
-            # skipping the whole interval lost the bracket beyond the change
-            s2 = npool
+        # the new samples beside the change; a change within the bisection's tolerance of
+        # one end (a visit that vanishes for 1e-13 next to a segment of zero length) gets
+        # the other side only, kept when it shows the side the predicate saw there:
+        # skipping the whole interval lost the bracket beyond the change
+        sl = a if at_a else npool
+        sr = b if at_b else (npool if at_a else npool + 1)
+        for s2 in (sl, sr):
+            if s2 == a or s2 == b:
+                continue
             npool += 1
-            P_psi[s2] = hi_ if at_a else lo_
+            P_psi[s2] = lo_ if s2 == sl else hi_
             P_nv[s2], P_G[s2], P_hw[s2] = sample(
                 P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False),
                 np.bool_(False),
@@ -394,43 +397,24 @@ def scan_arc(
                 P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
             )  # fmt: skip
             counters[0] += 1
+        if at_a or at_b:
+            s2 = sr if at_a else sl
             match = qd < P_nv[s2] and P_h[s2, qd] == hsh
             if match != ((ref == b) if at_a else (ref == a)):
                 continue
-            if nst + 2 <= POOL:
-                SA[nst] = s2
+        if nst + 3 - int(at_a) - int(at_b) <= POOL:
+            if not at_b:
+                SA[nst] = sr
                 SB[nst] = b
                 SD[nst] = maxdepth
                 nst += 1
-                SA[nst] = a
-                SB[nst] = s2
-                SD[nst] = maxdepth
-                nst += 1
-            continue
-        sl = npool
-        sr = npool + 1
-        npool += 2
-        P_psi[sl] = lo_
-        P_psi[sr] = hi_
-        for s2 in (sl, sr):
-            P_nv[s2], P_G[s2], P_hw[s2] = sample(
-                P_psi[s2], basis, i, j, tw, cb, rot, skip0, gx, gy, gth, rgx, rgy, Tint, nmax, np.bool_(False),
-                np.bool_(False),
-                seg_u, seg_x, seg_y, seg_th, seg_t0, seg_d, cand,
-                P_e[s2], P_t0[s2], P_def[s2], P_h[s2], P_k[s2],
-            )  # fmt: skip
-            counters[0] += 1
-        if nst + 3 <= POOL:
-            SA[nst] = sr
-            SB[nst] = b
-            SD[nst] = maxdepth
-            nst += 1
             SA[nst] = sl
             SB[nst] = sr
             SD[nst] = maxdepth
             nst += 1
-            SA[nst] = a
-            SB[nst] = sl
-            SD[nst] = maxdepth
-            nst += 1
+            if not at_a:
+                SA[nst] = a
+                SB[nst] = sl
+                SD[nst] = maxdepth
+                nst += 1
     return ncand, Tub
