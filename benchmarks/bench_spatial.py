@@ -13,7 +13,9 @@ the Balkcom–Mason oracle of ``tests/oracles/diff_drive.py``) and with the plan
 ``ksynth.shortest_path(planar, q, (0, 0, 0), method="pmp")`` run on the same query in the
 same loop, to ``1e-8`` relative. Times: median and p99 ms per query of both searches, and
 the ratio of the medians (the issue's goal: embedded Dubins within 5x of the planar
-search).
+search). ``--method auto`` (default) times what ``ksynth.shortest_path`` does with these
+sets (their planar reduction, :mod:`ksynth.spatial_planar`); ``--method words`` forces the
+spatial word search.
 
 (b) **Airplane** (``systems.airplane()``). A random word of 5–8 segments (no control
 twice in a row, durations uniform in [0.2, 1.5]) is flown from the identity with
@@ -27,7 +29,7 @@ skipped silently. The first call of each search (numba compile or cache load) is
 separately and left out of the per-query figures.
 
 Run: ``.venv/bin/python benchmarks/bench_spatial.py [--n 20] [--seed 0]
-[--families dubins rs dd airplane]``
+[--families dubins rs dd airplane] [--method auto|words]``
 """
 
 from __future__ import annotations
@@ -102,7 +104,7 @@ def _same(a: float, b: float) -> bool:
     return abs(a - b) <= REL * max(abs(b), 1e-300)
 
 
-def planar_family(name: str, n: int, seed: int) -> dict:
+def planar_family(name: str, n: int, seed: int, method: str = "auto") -> dict:
     planar = PLANAR[name]()
     s3 = embed(planar)
     rng = np.random.default_rng(seed)
@@ -110,7 +112,7 @@ def planar_family(name: str, n: int, seed: int) -> dict:
     a = rng.uniform(-np.pi, np.pi, n)
     qs = np.stack([r * np.cos(a), r * np.sin(a), rng.uniform(-np.pi, np.pi, n)], -1)
     t0 = time.perf_counter()
-    ksynth.shortest_path(s3, se3.from_se2((1.0, 2.0, 0.5)), np.eye(4))
+    ksynth.shortest_path(s3, se3.from_se2((1.0, 2.0, 0.5)), np.eye(4), method=method)
     first3 = time.perf_counter() - t0
     t0 = time.perf_counter()
     ksynth.shortest_path(planar, (1.0, 2.0, 0.5), (0.0, 0.0, 0.0), method="pmp")
@@ -123,7 +125,7 @@ def planar_family(name: str, n: int, seed: int) -> dict:
         L3 = L2 = None
         try:
             t0 = time.perf_counter()
-            p3 = ksynth.shortest_path(s3, se3.from_se2(q), np.eye(4))
+            p3 = ksynth.shortest_path(s3, se3.from_se2(q), np.eye(4), method=method)
             t3.append(time.perf_counter() - t0)
             L3 = p3.length
             out["cert ok"] += bool(p3.meta["certificate"]["ok"])
@@ -256,13 +258,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--families", nargs="+", default=["dubins", "rs", "dd", "airplane"],
                     choices=["dubins", "rs", "dd", "airplane"])  # fmt: skip
+    ap.add_argument("--method", choices=["auto", "words"], default="auto",
+                    help="3-D method of the planar sets: 'auto' (their planar reduction, what "
+                    "shortest_path does) or 'words' (the spatial word search)")  # fmt: skip
     args = ap.parse_args(argv)
     print(f"ksynth spatial search, {args.n} queries per family, seed {args.seed}")
     planar = [f for f in args.families if f in PLANAR]
     if planar:
         ref = {"dubins": "dubins.distance", "rs": "reeds_shepp.distance",
                "dd": "Balkcom-Mason" if dd_oracle else "planar search"}  # fmt: skip
-        print("\n(a) planar control sets in 3-D: start se3.from_se2(q), |q_xy| <= 5, goal I")
+        print(
+            "\n(a) planar control sets in 3-D: start se3.from_se2(q), |q_xy| <= 5, goal I; "
+            f"3-D method={args.method!r}"
+        )
         head = (f"{'family':<7} {'solved':>7} {'err':>4} {'=ref':>5} {'=2d':>5} {'long':>5} "
                 f"{'short':>5} {'cert':>5} {'sliv':>5} {'3d med':>8} {'3d p99':>8} "
                 f"{'2d med':>7} {'2d p99':>7} {'3d/2d':>6}  reference")  # fmt: skip
@@ -270,7 +278,7 @@ def main(argv: list[str] | None = None) -> int:
         print("-" * len(head))
         firsts = []
         for name in planar:
-            r = planar_family(name, args.n, args.seed)
+            r = planar_family(name, args.n, args.seed, args.method)
             firsts.append((name, r["first"]))
             print(f"{name:<7} {r['solved']:>3}/{r['n']:<3} {r['errors']:>4} {r['agree ref']:>5} "
                   f"{r['agree planar']:>5} {r['longer']:>5} {r['shorter']:>5} "

@@ -42,7 +42,11 @@ LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
     ("models", {"controls", "systems", "path"}),
-    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"} | SOLVE),
+    (
+        "solvers",
+        {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "spatial_planar", "solve"}
+        | SOLVE,
+    ),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (

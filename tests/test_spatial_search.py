@@ -24,6 +24,7 @@ from scipy.spatial.transform import Rotation
 import ksynth
 from ksynth import Control, Path, System, se3, systems
 from ksynth.errors import (
+    ControlSetError,
     DomainError,
     KsynthError,
     NoMinimizerError,
@@ -55,15 +56,26 @@ def _random_goals(rng: np.random.Generator, n: int, box: float = 3.0) -> np.ndar
 
 
 @pytest.mark.parametrize(
-    ("name", "count"), [("dubins", 200), ("differential_drive", 120), ("reeds_shepp", 12)]
+    ("name", "count", "method"),
+    [
+        ("dubins", 200, "words"),
+        ("differential_drive", 120, "words"),
+        ("reeds_shepp", 12, "words"),
+        ("dubins", 200, "auto"),
+        ("differential_drive", 200, "auto"),
+        ("reeds_shepp", 200, "auto"),
+    ],
 )
-def test_planar_embedding_matches_the_planar_optimum(name: str, count: int) -> None:
+def test_planar_embedding_matches_the_planar_optimum(name: str, count: int, method: str) -> None:
+    # "words": the spatial word search itself; "auto": the planar reduction
+    # (ksynth.spatial_planar) that ksynth.shortest_path uses for these sets
     U2 = getattr(systems, name)()
     U3 = _embed(U2)
     rng = np.random.default_rng({"dubins": 1, "differential_drive": 2, "reeds_shepp": 3}[name])
     starts = _random_goals(rng, count)
     for q in starts:
-        p = ksynth.shortest_path(U3, _planar_pose(q), np.eye(4))
+        p = ksynth.shortest_path(U3, _planar_pose(q), np.eye(4), method=method)
+        assert p.meta["method"] == ("pmp" if method == "words" else "planar")
         if name == "dubins":
             ref = ksynth.dubins.distance(q, (0, 0, 0))
         elif name == "reeds_shepp":
@@ -211,23 +223,28 @@ def test_shortest_paths_batch_is_the_single_query() -> None:
         ksynth.shortest_paths(U, np.eye(4), goals[:, :3])
 
 
-def test_rigid_motion_of_both_ends_and_reversal() -> None:
+@pytest.mark.parametrize("method", ["words", "auto"])
+def test_rigid_motion_of_both_ends_and_reversal(method: str) -> None:
+    # "words": the spatial word search; "auto": the planar reduction of these planar sets
+    kw: dict[str, Any] = {"method": method}
+    if method == "words":
+        kw["max_segments"] = 4
     U = _embed(systems.reeds_shepp())
     rng = np.random.default_rng(7)
     q = _random_goals(rng, 1)[0]
-    a = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), max_segments=4)
+    a = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), **kw)
     M = se3.pose(*rng.normal(size=3), *rng.uniform(-2, 2, 3))
-    b = ksynth.shortest_path(U, M @ _planar_pose(q), M, max_segments=4)
+    b = ksynth.shortest_path(U, M @ _planar_pose(q), M, **kw)
     assert b.length == pytest.approx(a.length, rel=1e-9)
     # reversal: the reversed controls from goal to start
     Ur = System(tuple(c.reversed(c.name + "~") for c in U.controls))
-    r = ksynth.shortest_path(Ur, np.eye(4), _planar_pose(q), max_segments=4)
+    r = ksynth.shortest_path(Ur, np.eye(4), _planar_pose(q), **kw)
     assert r.length == pytest.approx(a.length, rel=1e-9)
     D = _embed(systems.dubins())
     q2 = _random_goals(rng, 1)[0]
-    f = ksynth.shortest_path(D, _planar_pose(q2), np.eye(4))
+    f = ksynth.shortest_path(D, _planar_pose(q2), np.eye(4), method=method)
     Dr = System(tuple(c.reversed(c.name + "~") for c in D.controls))
-    g = ksynth.shortest_path(Dr, np.eye(4), _planar_pose(q2))
+    g = ksynth.shortest_path(Dr, np.eye(4), _planar_pose(q2), method=method)
     assert g.length == pytest.approx(f.length, rel=1e-9)
 
 
@@ -292,6 +309,8 @@ def test_bad_options_raise() -> None:
     with pytest.raises(DomainError, match="unknown option"):
         ksynth.shortest_path(U, np.eye(4), np.eye(4), dpsi=0.1)
     with pytest.raises(DomainError, match="method"):
+        ksynth.shortest_path(U, np.eye(4), np.eye(4), method="closed")
+    with pytest.raises(ControlSetError, match="method='analytic'"):  # not planar: no closed form
         ksynth.shortest_path(U, np.eye(4), np.eye(4), method="analytic")
     with pytest.raises(DomainError, match="max_segments"):
         ksynth.shortest_path(U, np.eye(4), np.eye(4), max_segments=0)
@@ -348,7 +367,9 @@ def test_extremal_sampling_gives_valid_paths() -> None:
     found = 0
     for q in _random_goals(rng, 8):
         try:
-            p = ksynth.shortest_path(U, _planar_pose(q), np.eye(4), max_segments=1, samples=1500)
+            p = ksynth.shortest_path(
+                U, _planar_pose(q), np.eye(4), method="words", max_segments=1, samples=1500
+            )
         except SearchFailedError:
             continue
         found += 1

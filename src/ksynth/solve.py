@@ -113,9 +113,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _validate, spatial_search
+from . import _validate, spatial_planar, spatial_search
 from .controls import System
-from .errors import ControlSetError, DomainError, NoMinimizerError, SearchFailedError, ShapeError
+from .errors import (
+    ControlSetError,
+    DomainError,
+    NoMinimizerError,
+    SearchFailedError,
+    ShapeError,
+    UnreachableGoalError,
+)
 from .geometry import se2
 from .path import Path
 from .solve_analytic import _analytic, _analytic_batch
@@ -188,9 +195,12 @@ def shortest_path(
     ----------
     system : System
         Rotations about body-fixed centres and translations, planar or spatial. A spatial
-        system is solved by the word search of :mod:`ksynth.spatial_search` (options
-        ``max_segments``, ``starts``, ``seed``, ``certify_tol``; ``docs/spatial_search.md``
-        says what it is complete up to).
+        system that moves the body in parallel planes (every rotation axis along one body
+        direction, every velocity perpendicular to it: a planar car written in 3-D) is
+        solved as the planar system it is (:mod:`ksynth.spatial_planar`); any other by the
+        word search of :mod:`ksynth.spatial_search` (options ``max_segments``, ``starts``,
+        ``seed``, ``samples``, ``seeds``, ``certify_tol``; ``docs/spatial_search.md`` says
+        what it is complete up to).
     start, goal : array_like, shape (3,), or (4, 4) or an (R, p) pair
         Planar poses ``(x, y, θ)`` (θ in radians, CCW from +x); spatial poses as
         homogeneous matrices (:func:`ksynth.se3.pose` builds them from x, y, z, roll,
@@ -200,9 +210,11 @@ def shortest_path(
         transversality condition then asks the multiplier ``μ = (k, J)`` to exert no
         moment about the goal point: ``J = p_goal × k`` (``c = 0`` in the seed paper's
         ``(k, c)``), so ``H_u = k · (velocity of the goal point under u)``.
-    method : {"auto", "analytic", "pmp"}
+    method : {"auto", "analytic", "pmp", "words"}
         See the module docstring. ``"analytic"`` needs a Dubins or Reeds–Shepp car
-        (:func:`closed_form_of`).
+        (:func:`closed_form_of`). For a spatial system that moves in parallel planes the
+        method applies to its planar reduction; ``"words"`` (spatial systems only) runs
+        the spatial word search on any spatial system.
     max_length : float, optional
         Time bound of the generic search (in the system's time unit). Paths longer than
         this are not searched; with none found, :class:`SearchFailedError` is raised.
@@ -256,11 +268,7 @@ def shortest_path(
     """
     t0 = time.perf_counter()
     if isinstance(system, System) and system.dim == 3:
-        _check_method_3d(method)
-        return spatial_search.shortest_path_3d(
-            system, start, goal, free_orientation=free_orientation, max_length=max_length,
-            **options,
-        )  # fmt: skip
+        return _spatial(system, start, goal, method, max_length, free_orientation, options)
     if free_orientation:
         raise DomainError(
             "free_orientation applies to spatial systems; a planar goal is a full pose"
@@ -383,9 +391,84 @@ def _spatial_batch(
     elif st.shape != gl.shape:
         raise ShapeError(f"start must have shape (4, 4) or {gl.shape}, got {st.shape}")
     return [
-        spatial_search.shortest_path_3d(system, a, b, max_length=max_length, **options)
+        _spatial(system, a, b, method, max_length, False, options)
         for a, b in zip(st, gl, strict=True)
     ]
+
+
+def _spatial(
+    system: System, start: Any, goal: Any, method: str, max_length: float | None,
+    free_orientation: bool, options: Mapping[str, Any],
+) -> Path:  # fmt: skip
+    """A spatial query: the planar search for a set that moves in parallel planes
+    (:mod:`ksynth.spatial_planar`), the spatial word search otherwise."""
+    _check_method_3d(method)
+    red = None
+    if method != "words" and free_orientation is False:
+        red = spatial_planar.planar_reduction(system)
+    if red is None:
+        if method == "analytic":
+            raise ControlSetError(
+                f"method='analytic' on a spatial system needs a Dubins or Reeds–Shepp car "
+                f"moving in parallel planes; {system.name!r} does not move in parallel planes"
+            )
+        return spatial_search.shortest_path_3d(
+            system, start, goal, free_orientation=free_orientation, max_length=max_length,
+            **options,
+        )  # fmt: skip
+    t0 = time.perf_counter()
+    st = spatial_search._as_pose(start, "start")
+    gl = spatial_search._as_pose(goal, "goal")
+    opts = spatial_search._check_options(options)
+    unused = sorted(k for k in options if k != "certify_tol")
+    if unused:
+        raise DomainError(
+            f"option(s) {', '.join(unused)} belong to the spatial word search, but "
+            f"{system.name!r} moves in parallel planes and is solved by the planar search; "
+            "pass method='words' to run the word search"
+        )
+    g2 = red.planar_goal(st, gl)
+    if g2 is None:
+        raise UnreachableGoalError(
+            f"system {system.name!r} moves the body in parallel planes (every rotation axis "
+            f"along the body axis n, every velocity perpendicular to it), so it reaches only "
+            f"poses in the start's plane with n unchanged; {red.off_plane(st, gl)}"
+        )
+    tol = float(opts["certify_tol"])
+    by_name = dict(zip(system.names, system.controls, strict=True))
+    try:
+        p2 = shortest_path(
+            red.planar, (0.0, 0.0, 0.0), g2, method=method, max_length=max_length,
+            certify_tol=tol,
+        )  # fmt: skip
+    except NoMinimizerError as e:
+        rp = e.relaxed_path  # type: ignore[attr-defined]
+        lifted = [by_name.get(c.name) or red.lift(c) for c in rp.system.controls]
+        relaxed = System(tuple(lifted), name=f"relaxed {system.name}")
+        rel_by = dict(zip(relaxed.names, relaxed.controls, strict=True))
+        err = NoMinimizerError(
+            f"{system.name!r} moves the body in parallel planes; in the start's plane "
+            f"(planar coordinates of the start frame): {e}"
+        )
+        err.infimum = e.infimum  # type: ignore[attr-defined]
+        err.relaxed_path = Path(  # type: ignore[attr-defined]
+            relaxed, st, [(rel_by[n], float(t)) for n, t in zip(rp.names, rp.durations, strict=True)],
+            meta={**rp.meta, "plane_normal": red.normal.tolist()},
+        )  # fmt: skip
+        raise err from None
+    segs = [(by_name[n], float(t)) for n, t in zip(p2.names, p2.durations, strict=True)]
+    meta = {
+        **p2.meta,
+        "method": "planar",
+        "planar_method": p2.meta.get("method"),
+        "plane_normal": red.normal.tolist(),
+        "lie_dimension": 3,
+        "free_orientation": False,
+    }
+    meta.pop("certificate", None)
+    path = Path(system, st, segs, meta=meta)
+    path._meta["seconds"] = time.perf_counter() - t0
+    return spatial_search._finish(path, tol)
 
 
 #: ``shortest_paths`` uses every core from this many generic-search queries on.

@@ -45,10 +45,11 @@ def _check_pose(q: Any, name: str) -> Array:
 
 
 def _check_method_3d(method: Any) -> None:
-    if method not in ("auto", "pmp"):
+    if method not in ("auto", "analytic", "pmp", "words"):
         raise DomainError(
-            f"a spatial system is solved by the search: method must be 'auto' or 'pmp', "
-            f"got {method!r}"
+            "method of a spatial system must be 'auto', 'analytic', 'pmp' (the planar "
+            "reduction where the set moves in parallel planes, else the word search) or "
+            f"'words' (always the spatial word search), got {method!r}"
         )
 
 
