@@ -135,3 +135,49 @@ def test_chattering_translations():
     # unequal rates: the average that cancels the rotation, λ ω_a + (1 - λ) ω_b = 0
     ab = System([Control("A", (1.0, 0.0, 2.0)), Control("B", (0.0, 1.0, -1.0))])
     assert np.allclose(ab.chattering_translations(), [[1 / 3, 2 / 3]])
+
+
+def test_system_hamiltonian_and_optimal_control_against_hand_formulas() -> None:
+    # H_u = k · R(θ) v_u + ω_u (k × p + c) in 2-D (k × p the scalar k1 p_y - k2 p_x), written
+    # out here per control; 3-D: H_u = k · R v + (R ω) · (k × p + J)
+    import numpy as np
+
+    from ksynth import systems
+
+    rng = np.random.default_rng(2)
+    car = System(
+        (
+            Control.rotation(center=(0.3, 1.2), omega=0.8, name="a"),
+            Control.rotation(center=(-1.0, -0.5), omega=-1.4, name="b"),
+            Control("s", (0.6, -0.2, 0.0)),
+        )
+    )
+    mu = rng.normal(size=(5, 4, 3))
+    pose = rng.normal(size=(4, 3))
+    H = car.hamiltonian(mu, pose)
+    assert H.shape == (5, 4, 3)
+    for u, c in enumerate(car.controls):
+        vx, vy, w = c.twist
+        th = pose[:, 2]
+        kx, ky, cc = mu[..., 0], mu[..., 1], mu[..., 2]
+        lin = kx * (np.cos(th) * vx - np.sin(th) * vy) + ky * (np.sin(th) * vx + np.cos(th) * vy)
+        ref = lin + w * (kx * pose[:, 1] - ky * pose[:, 0] + cc)
+        np.testing.assert_allclose(H[..., u], ref, rtol=1e-12, atol=1e-12)
+    best = car.optimal_control(mu, pose)
+    assert best.shape == (5, 4)
+    np.testing.assert_array_equal(best, np.argmax(H, axis=-1))
+    plane = systems.airplane()
+    R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    R *= np.sign(np.linalg.det(R))
+    q = np.eye(4)
+    q[:3, :3], q[:3, 3] = R, rng.normal(size=3)
+    m6 = rng.normal(size=6)
+    H3 = plane.hamiltonian(m6, q)
+    for u, c in enumerate(plane.controls):
+        v, w = np.array(c.twist[:3]), np.array(c.twist[3:])
+        ref = m6[:3] @ (R @ v) + (R @ w) @ (np.cross(m6[:3], q[:3, 3]) + m6[3:])
+        assert abs(H3[u] - ref) < 1e-12
+    with pytest.raises(ShapeError):
+        car.hamiltonian(np.zeros(6), (0, 0, 0))
+    with pytest.raises(NonFiniteError):
+        car.hamiltonian((np.nan, 0, 0), (0, 0, 0))

@@ -871,7 +871,7 @@ def test_pmp_imports_only_numpy_and_lower_modules():
                 found.add("." * node.level + (node.module or ""))
     allowed = {
         "__future__", "math", "dataclasses", "itertools", "typing", "numpy", "numpy.typing",
-        "..", ".._kernels", ".._validate", "..controls", "..errors", "..path", "..geometry",
+        "..", ".._kernels", ".._validate", "..controls", "..errors", "..path", "..geometry", "..geometry.twists",
         ".twists", ".model", ".family", ".certificate", ".gradients", ".batch",
     }  # fmt: skip
     assert found <= allowed, found - allowed

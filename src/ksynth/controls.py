@@ -43,6 +43,7 @@ from .errors import (
     ShapeError,
     UnknownControlError,
 )
+from .geometry.twists import spatial_twists
 
 __all__ = ["Control", "System"]
 
@@ -415,6 +416,81 @@ class System:
     def indices(self, names: Sequence[str | Control]) -> NDArray[np.intp]:
         """Positions of a sequence of controls, shape (len(names),)."""
         return np.array([self.index(n) for n in names], dtype=np.intp)
+
+    # -- the maximum principle ------------------------------------------------------
+    def hamiltonian(self, mu: ArrayLike, pose: ArrayLike) -> NDArray[np.float64]:
+        """The Hamiltonian ``H_u = μ · ξ_u(q)`` of every control at the given poses.
+
+        ``ξ_u(q)`` is the spatial twist of control ``u`` at pose ``q`` (the velocity of
+        the material point at the world origin, then ``ω``), so a multiplier ``μ`` that
+        is constant along a path (the system is left-invariant) gives each control a
+        value; the maximum principle runs a control of the largest (``docs/references.md``
+        §2.2, §6.2). Same as :func:`ksynth.pmp.hamiltonian`.
+
+        Parameters
+        ----------
+        mu : array_like, shape (..., 3) (2-D) or (..., 6) (3-D)
+            2-D ``(k1, k2, c)``; 3-D ``(k, J)`` (``docs/notation.md``).
+        pose : array_like, shape (..., 3) (2-D) or (..., 4, 4) (3-D)
+            Broadcasts with the leading shape of ``mu``.
+
+        Returns
+        -------
+        ndarray, shape (..., m)
+            One value per control, in :attr:`controls` order.
+
+        Raises
+        ------
+        ShapeError
+            Wrong trailing shapes, or leading shapes that do not broadcast.
+        NonFiniteError
+            NaN or inf in ``mu`` or ``pose``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ksynth import systems
+        >>> car = systems.dubins()
+        >>> mu = (-np.sqrt(0.5), -np.sqrt(0.5), 1 + np.sqrt(0.5))  # LSL from (1, 1, 0)
+        >>> car.hamiltonian(mu, (0, 0, 0)).round(6)                # L, S, R at the goal
+        array([ 1.      , -0.707107, -2.414214])
+        >>> car.hamiltonian(mu, [(0, 0, 0), (1, 1, 0)]).shape      # a stack of poses
+        (2, 3)
+        """
+        d = 3 if self.dim == 2 else 6
+        m = _validate.finite(mu, "mu", (d,))
+        q = _validate.finite(pose, "pose", (3,) if self.dim == 2 else (4, 4))
+        _validate.broadcast(("mu", m, 1), ("pose", q, 1 if self.dim == 2 else 2))
+        xi = spatial_twists(self._twists, q)
+        return np.einsum("...mj,...j->...m", xi, m)
+
+    def optimal_control(self, mu: ArrayLike, pose: ArrayLike) -> NDArray[np.intp]:
+        """The index of a control of largest Hamiltonian (the maximum condition).
+
+        Parameters
+        ----------
+        mu, pose : array_like
+            As :meth:`hamiltonian`.
+
+        Returns
+        -------
+        ndarray of intp, shape (...)
+            ``argmax_u H_u``; where several controls tie exactly, the first. Ties that
+            last (singular arcs) are decided by higher derivatives, which a single pose
+            does not show: read :meth:`hamiltonian` where the top values are close.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from ksynth import systems
+        >>> car = systems.dubins()
+        >>> mu = (-np.sqrt(0.5), -np.sqrt(0.5), 1 + np.sqrt(0.5))
+        >>> car.names[int(car.optimal_control(mu, (0, 0, 0)))]      # the last L of LSL
+        'L'
+        >>> [car.names[i] for i in car.optimal_control(mu, [(0, 0, 0), (1, 1, 0)])]
+        ['L', 'L']
+        """
+        return np.argmax(self.hamiltonian(mu, pose), axis=-1)
 
     @property
     def is_reversible(self) -> bool:

@@ -9,8 +9,9 @@ the conversions between the PMP constant ``c`` and the seed paper's Lagrange con
 ``_check_system``, ``_check_control`` and ``_poses`` are shared with the other modules of
 :mod:`ksynth.pmp`.
 
-Imports: numpy, :mod:`ksynth._validate`, :mod:`ksynth.controls`, :mod:`ksynth.errors`;
-nothing else of :mod:`ksynth.pmp` (this is its bottom module).
+Imports: numpy, :mod:`ksynth._validate`, :mod:`ksynth.controls`, :mod:`ksynth.errors`,
+:mod:`ksynth.geometry.twists` (the spatial twists themselves); nothing else of
+:mod:`ksynth.pmp` (this is its bottom module).
 """
 
 from __future__ import annotations
@@ -23,19 +24,12 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _validate
 from ..controls import Control, System
 from ..errors import ShapeError, UnknownControlError
+from ..geometry.twists import _cross as _cross
+from ..geometry.twists import _spatial_2d, _spatial_3d
 
 __all__ = ["hamiltonian", "lagrange_c", "moment", "pmp_c", "spatial_twist"]
 
 Array = NDArray[np.float64]
-
-
-def _cross(a: Array, b: Array) -> Array:
-    """``a × b`` over the last axis (length 3), broadcasting; faster than ``np.cross``."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack(
-        np.broadcast_arrays(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=-1
-    )
 
 
 def _check_system(system: Any, name: str = "system") -> System:
@@ -55,34 +49,6 @@ def _poses(pose: ArrayLike, dim: int) -> Array:
         return _validate.finite(pose, "pose", (3,))
     m = _validate.finite(pose, "pose", (4, 4))
     return m
-
-
-def _spatial_2d(tw: Array, pose: Array) -> Array:
-    """Spatial twists ``(..., m, 3)`` of body twists ``tw (m, 3)`` at poses ``(..., 3)``.
-
-    ``ξ = (R(θ) v + ω (p_y, -p_x), ω)`` (references §2.2).
-    """
-    c = np.cos(pose[..., 2])[..., None]
-    s = np.sin(pose[..., 2])[..., None]
-    px = pose[..., 0][..., None]
-    py = pose[..., 1][..., None]
-    vx, vy, w = tw[:, 0], tw[:, 1], tw[:, 2]
-    lx = c * vx - s * vy + w * py
-    ly = s * vx + c * vy - w * px
-    return np.stack(np.broadcast_arrays(lx, ly, w + 0.0 * lx), axis=-1)
-
-
-def _spatial_3d(tw: Array, pose: Array) -> Array:
-    """Spatial twists ``(..., m, 6)`` of body twists ``tw (m, 6)`` at poses ``(..., 4, 4)``.
-
-    ``ξ = (R v + p × R ω, R ω)``: the velocity of the material point at the world origin,
-    then the world angular velocity (references §6.2).
-    """
-    rot = pose[..., None, :3, :3]
-    p = pose[..., None, :3, 3]
-    vw = np.einsum("...ij,...j->...i", rot, tw[:, :3])
-    ww = np.einsum("...ij,...j->...i", rot, tw[:, 3:])
-    return np.concatenate([vw + _cross(p, ww), ww], axis=-1)
 
 
 def spatial_twist(system: System | Control, pose: ArrayLike) -> Array:
@@ -124,6 +90,7 @@ def hamiltonian(system: System, mu: ArrayLike, pose: ArrayLike) -> Array:
     Returns
     -------
     ndarray, shape (..., m)
+        :meth:`ksynth.System.hamiltonian` (this is its functional form).
         2-D: ``H_u = k·R(θ)v_u + ω_u (k × p + c)`` (seed paper Eq. 2d_generic,
         references §0.2 item 1). 3-D: ``H_u = k·v_w + ω_w·(k × p_o) + ω_w·J``
         (references §6.2).
@@ -143,13 +110,7 @@ def hamiltonian(system: System, mu: ArrayLike, pose: ArrayLike) -> Array:
     >>> pmp.hamiltonian(systems.dubins(), mu, (0, 0, 0)).round(6)     # L, S, R at the goal
     array([ 1.      , -0.707107, -2.414214])
     """
-    system = _check_system(system)
-    d = 3 if system.dim == 2 else 6
-    m = _validate.finite(mu, "mu", (d,))
-    q = _poses(pose, system.dim)
-    _validate.broadcast(("mu", m, 1), ("pose", q, 1 if system.dim == 2 else 2))
-    xi = _spatial_2d(system.twists, q) if system.dim == 2 else _spatial_3d(system.twists, q)
-    return np.einsum("...mj,...j->...m", xi, m)
+    return _check_system(system).hamiltonian(mu, pose)
 
 
 def _goal_point(goal: ArrayLike, dim: int) -> Array:

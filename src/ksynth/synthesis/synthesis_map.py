@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from .. import _validate
 from ..controls import System
-from ..errors import ControlSetError, NoMinimizerError, UnreachableGoalError
-from ..path import Path
+from ..errors import ControlSetError, DomainError, NoMinimizerError, UnreachableGoalError
+from ..path import Path, parse_word
 from . import curves as _curves
 from .oracle import ClosedForm
 from .regions import Region
@@ -186,6 +187,83 @@ class SynthesisMap:
             )
         return oracle.path(start, w, self.segments[j, i])
 
+    def control_at(self, x: ArrayLike, y: ArrayLike) -> NDArray[np.str_]:
+        """The feedback law of the slice: the control to run now from start ``(x, y, θ)``.
+
+        The first control (of positive duration) of the optimal path from the nearest
+        grid node, so it is exact inside a region (the first control is constant on a
+        region of one word) and resolves a switching curve to the grid's spacing; for
+        starts on a curve itself use :func:`ksynth.synthesis.classify` or
+        :func:`ksynth.shortest_path`.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Start positions (length units), broadcast together, inside :attr:`extent`
+            (up to half a grid step).
+
+        Returns
+        -------
+        ndarray of str, the broadcast shape of ``x`` and ``y``
+            Control names (of :attr:`system`); ``""`` where the node has no shortest path
+            (:attr:`status` not ``ok``) or its path is empty (the start is the goal).
+
+        Raises
+        ------
+        NonFiniteError
+            NaN or inf in ``x`` or ``y``.
+        DomainError
+            A start outside the grid (by more than half a step), naming ``x`` or ``y``.
+        ShapeError
+            ``x`` and ``y`` do not broadcast.
+
+        Examples
+        --------
+        >>> import ksynth
+        >>> from ksynth import systems
+        >>> m = ksynth.synthesis(systems.dubins(), theta=0.0, extent=(-3, 3, -3, 3), resolution=61)
+        >>> m.control_at(-2.0, 1.5).item(), m.path(m.y.searchsorted(1.5), m.x.searchsorted(-2.0)).names[0]
+        ('R', 'R')
+        >>> m.control_at([-2.0, 2.5], [1.5, 0.0]).tolist()
+        ['R', 'L']
+        """
+        xs = _validate.finite(x, "x")
+        ys = _validate.finite(y, "y")
+        shape = _validate.broadcast(("x", xs, 0), ("y", ys, 0))
+        i = _nearest(self.x, np.broadcast_to(xs, shape), "x")
+        j = _nearest(self.y, np.broadcast_to(ys, shape), "y")
+        w = self.word[j, i].astype(np.intp)
+        segs = self.segments[j, i]
+        ok = (self.status[j, i] == 0) & (w >= 0)
+        moving = segs > 0 if self._by_names else segs != 0
+        first = np.argmax(moving, axis=-1)
+        ok &= moving.any(axis=-1)
+        sign = np.take_along_axis(segs, first[..., None], axis=-1)[..., 0] > 0
+        out = np.full(shape, "", dtype=object)
+        keys = np.stack([np.where(ok, w, -1), first, sign], axis=-1).reshape(-1, 3)
+        uniq, inv = np.unique(keys, axis=0, return_inverse=True)
+        names = [self._first_name(int(a), int(b), bool(c)) if a >= 0 else "" for a, b, c in uniq]
+        out.reshape(-1)[:] = np.asarray(names, dtype=object)[inv.reshape(-1)]
+        return out.astype(str)
+
+    @property
+    def _by_names(self) -> bool:
+        """Whether the words are control names (a map by continuation), not closed-form
+        words with signed segments."""
+        try:
+            ClosedForm.for_system(self.system)
+        except ControlSetError:
+            return True
+        return False
+
+    def _first_name(self, w: int, slot: int, forward: bool) -> str:
+        """The user control of slot ``slot`` of word ``w`` (``forward``: the sign of its
+        signed segment, for closed-form words)."""
+        if self._by_names:
+            return parse_word(self.system, self.words[w])[slot]
+        oracle = ClosedForm.for_system(self.system)
+        return str(self.system.names[oracle._user(oracle.letters[w][slot], forward)])
+
     def __repr__(self) -> str:
         kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
         cells = "" if self.ok.all() else f", cells {self.status_counts()}"
@@ -241,3 +319,17 @@ class SynthesisMap:
         from ..view import to_html  # the viewer is a face above synthesis: imported on use
 
         return to_html(self, path, title=title)
+
+
+def _nearest(grid: Array, v: Array, name: str) -> NDArray[np.intp]:
+    """Indices of the grid nodes nearest to ``v`` (a sorted 1-D grid), checked in range."""
+    half = 0.5 * float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
+    if v.size and (v.min() < grid[0] - half or v.max() > grid[-1] + half):
+        raise DomainError(
+            f"{name} must lie on the map's grid [{float(grid[0]):g}, {float(grid[-1]):g}] "
+            f"(to half a step), got values from {float(v.min()):g} to {float(v.max()):g}"
+        )
+    k = np.clip(np.searchsorted(grid, v), 1, max(len(grid) - 1, 1))
+    lo = np.maximum(k - 1, 0)
+    k = np.minimum(k, len(grid) - 1)
+    return np.where(np.abs(v - grid[lo]) <= np.abs(grid[k] - v), lo, k).astype(np.intp)
