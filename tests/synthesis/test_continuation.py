@@ -135,3 +135,25 @@ def test_tie_sets_are_mirror_symmetric(theta):
         assert m.length[j, i] == pytest.approx(
             bm_time(np.array([xx[j, i], yy[j, i], theta]), np.zeros(3)), rel=1e-9, abs=1e-12
         )
+
+
+@pytest.mark.parametrize("theta", [0.7, -2.2])
+def test_slices_at_plus_and_minus_theta_are_mirror_images(theta):
+    # the body mirror y -> -y maps the slice θ to the slice -θ (L <-> R): node (x, y) of
+    # one is node (x, -y) of the other, with mirrored tie sets and equal lengths. Each
+    # slice is continued on its own, so this checks the continuation (and its tie
+    # completion, which only pairs a slice with itself at θ = 0, π) across two runs
+    ext = (-2.0, 2.0, -2.0, 2.0)
+    a = synthesis(dd, theta, extent=ext, resolution=31)
+    b = synthesis(dd, -theta, extent=ext, resolution=31)
+    ny, nx = a.length.shape
+    np.testing.assert_allclose(a.length, b.length[::-1, :], rtol=1e-9, atol=1e-12)
+    bad = [
+        (j, i)
+        for j in range(ny)
+        for i in range(nx)
+        if set(a.label(j, i)) != _mirror_names(dd, b.label(ny - 1 - j, i))
+    ]
+    assert not bad, (
+        f"{len(bad)} of {ny * nx} nodes, e.g. {[(j, i, sorted(a.label(j, i)), sorted(b.label(ny - 1 - j, i))) for j, i in bad[:3]]}"
+    )
