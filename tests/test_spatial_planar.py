@@ -46,6 +46,16 @@ def _moved(U2: System, X: np.ndarray) -> System:
     return System(tuple(out), name=f"{U2.name} moved")
 
 
+def _odd() -> System:
+    """An asymmetric planar body: parallel axes of both senses, other centres and rates."""
+    return System(
+        (Control.rotation(center=(0, 1), omega=1.3, name="a"),
+         Control.rotation(center=(0.5, -2), omega=-0.4, name="b"),
+         Control("s", (0.7, 0.2, 0.0))),
+        name="odd",
+    )  # fmt: skip
+
+
 def _random_frame(rng: np.random.Generator) -> np.ndarray:
     return _pose(Rotation.random(random_state=rng).as_matrix(), rng.normal(size=3))
 
@@ -102,25 +112,14 @@ def test_sets_that_leave_the_plane_are_not_reduced() -> None:
     assert planar_reduction(trans) is None
     # parallel axes of both senses and different centres and rates: reduced
     X = _random_frame(rng)
-    odd = System(
-        (Control.rotation(center=(0, 1), omega=1.3, name="a"),
-         Control.rotation(center=(0.5, -2), omega=-0.4, name="b"),
-         Control("s", (0.7, 0.2, 0.0))),
-        name="odd",
-    )  # fmt: skip
-    assert planar_reduction(_moved(odd, X)) is not None
+    assert planar_reduction(_moved(_odd(), X)) is not None
 
 
 def test_random_planar_body_equals_the_planar_search() -> None:
     # an asymmetric planar body (no closed form), written in 3-D in a random frame: the
     # answer is the planar search's on the same planar query
     rng = np.random.default_rng(5)
-    odd = System(
-        (Control.rotation(center=(0, 1), omega=1.3, name="a"),
-         Control.rotation(center=(0.5, -2), omega=-0.4, name="b"),
-         Control("s", (0.7, 0.2, 0.0))),
-        name="odd",
-    )  # fmt: skip
+    odd = _odd()
     solved = chattered = 0
     for _ in range(10):
         X = _random_frame(rng)
