@@ -299,6 +299,25 @@ def test_bad_options_raise() -> None:
         ksynth.shortest_path(systems.dubins(), (1, 0, 0), (0, 0, 0), free_orientation=True)
 
 
+def test_spatial_query_is_the_front_end_of_the_search_and_of_classify() -> None:
+    from ksynth.spatial_search import spatial_query
+
+    U = systems.airplane()
+    st, gl = se3.pose(1.0, 2.0, 3.0, 0.1, 0.2, 0.3), se3.pose(-1.0, 0.0, 2.0, 0.0, 0.0, 1.0)
+    q = spatial_query(U, st, gl, options={"starts": 4}, max_length=9.0)
+    assert np.allclose(q.goal @ q.rel, st, atol=1e-12) and q.rel[3].tolist() == [0, 0, 0, 1]
+    assert q.options["starts"] == 4 and q.options["seeds"] == 48 and q.max_length == 9.0
+    assert q.family is None and q.free is False
+    one = System((next(c for c in U.controls if c.is_rotation),), name="one")
+    assert spatial_query(one, st, gl).family == "single-control"
+    with pytest.raises(DomainError, match=r"^pose.s rotation block"):
+        spatial_query(U, 2 * np.eye(4), gl, names=("pose", "goal"))
+    with pytest.raises(DomainError, match="unknown option"):
+        spatial_query(U, st, gl, options={"dpsi": 0.1})
+    with pytest.raises(DomainError, match="free_orientation"):
+        spatial_query(U, st, gl, free_orientation=1)  # type: ignore[arg-type]
+
+
 def test_start_equal_goal_is_the_empty_path() -> None:
     U = _embed(systems.dubins())
     p = ksynth.shortest_path(

@@ -26,6 +26,7 @@ import itertools
 import math
 import time
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -45,12 +46,15 @@ from .path import Path
 
 __all__ = [
     "DEFAULTS",
+    "SpatialQuery",
+    "WordSearch",
     "kernel_arrays",
     "length_unit",
     "lie_dimension",
     "relaxed_pairs",
     "relaxed_system",
     "shortest_path_3d",
+    "spatial_query",
 ]
 
 Array = NDArray[np.float64]
@@ -127,6 +131,160 @@ def _check_options(options: Mapping[str, Any]) -> dict[str, Any]:
         raise DomainError(f"seed must be an integer >= 0, got {opts['seed']!r}")
     _validate.positive(opts["certify_tol"], "certify_tol")
     return opts
+
+
+@dataclass(frozen=True)
+class SpatialQuery:
+    """A spatial query checked by :func:`spatial_query`: what the search and
+    :func:`ksynth.classify` both start from.
+
+    Attributes
+    ----------
+    system : System
+        The spatial system.
+    start, goal : ndarray, shape (4, 4)
+        The checked poses.
+    rel : ndarray, shape (4, 4)
+        The start in the goal frame, where the goal is the identity (with a free
+        orientation the goal's rotation only fixes the frame's axes).
+    free : bool
+        Whether the goal's orientation is free.
+    options : dict
+        :data:`DEFAULTS` updated with the checked options.
+    max_length : float or None
+        The checked bound on the length, if any.
+    """
+
+    system: System
+    start: Array
+    goal: Array
+    rel: Array
+    free: bool
+    options: dict[str, Any]
+    max_length: float | None
+
+    @property
+    def family(self) -> str | None:
+        """``"translations"`` (no rotations) or ``"single-control"``, the exact families
+        solved without a word search; None where the words are searched."""
+        if np.abs(self.system.twists[:, 3:]).max() == 0.0:
+            return "translations"
+        if len(self.system.controls) == 1:
+            return "single-control"
+        return None
+
+    def search(self, rel: Array | None = None) -> WordSearch:
+        """The kernel's word search from the goal-frame start ``rel`` (default
+        :attr:`rel`), with these options; for a system whose :attr:`family` is None."""
+        rel = self.rel if rel is None else rel
+        system, opts = self.system, self.options
+        ell = length_unit(system)
+        V, W, rate, ax, cen, opp = kernel_arrays(system, ell)
+        dof = lie_dimension(system)
+        nmax = opts["max_segments"] or _default_segments(len(system.twists), opp, dof)
+        R0 = np.ascontiguousarray(rel[:3, :3])
+        p0 = np.ascontiguousarray(rel[:3, 3] / ell)
+        vmax = float(np.linalg.norm(V, axis=1).max())
+        wmax = float(rate.max())
+        dist = float(np.linalg.norm(p0))
+        tscale = max(2 * math.pi / wmax, 2.0 * dist / vmax if vmax > 0 else 0.0)
+        K = _kernels.load("spatial")
+        lens, ns, words, durs, mus, counts = K.search(
+            R0, p0, V, W, rate, ax, cen, opp, self.free, np.int64(nmax), np.int64(opts["starts"]),
+            np.int64(dof), float(tscale), np.uint64(opts["seed"]), np.int64(opts["samples"]),
+            np.int64(opts["seeds"]),
+        )  # fmt: skip
+        return WordSearch(ell, (V, W, rate, ax, cen, opp), dof, int(nmax), R0, p0,
+                          lens, ns, words, durs, mus, counts)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class WordSearch:
+    """The result of :meth:`SpatialQuery.search`: the kernel's inputs and its candidates.
+
+    Attributes
+    ----------
+    ell : float
+        The length unit (:func:`length_unit`).
+    arrays : tuple of ndarray
+        ``(V, W, rate, ax, cen, opp)`` of :func:`kernel_arrays`.
+    dof : int
+        :func:`lie_dimension` of the system.
+    max_segments : int
+        The longest word tried (the option, or the default for the system).
+    R0, p0 : ndarray
+        The start's rotation and position (in units of ``ell``) in the goal frame.
+    lens, ns, words, durs, mus, counts : ndarray
+        The kept candidates, shortest first (lengths, segment counts, control indices,
+        durations, multipliers; infinite lengths past the last) and the search's counts
+        (words tried, solutions, insertions, extremals).
+    """
+
+    ell: float
+    arrays: tuple[Any, ...]
+    dof: int
+    max_segments: int
+    R0: Array
+    p0: Array
+    lens: Array
+    ns: Array
+    words: Array
+    durs: Array
+    mus: Array
+    counts: Array
+
+
+def spatial_query(
+    system: System,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    free_orientation: bool = False,
+    max_length: float | None = None,
+    options: Mapping[str, Any] | None = None,
+    names: tuple[str, str] = ("start", "goal"),
+) -> SpatialQuery:
+    """The front end of :func:`shortest_path_3d`: the poses, ``free_orientation``, the
+    options and ``max_length`` checked, in that order, and the start put in the goal frame.
+
+    Parameters
+    ----------
+    system : System
+        A spatial system.
+    start, goal : array_like
+        (4, 4) homogeneous matrices or ``(R, p)`` pairs.
+    free_orientation : bool
+        Whether the goal's orientation is free.
+    max_length : float, optional
+        A positive bound on the length.
+    options : mapping, optional
+        Options of the search (keys of :data:`DEFAULTS`).
+    names : (str, str)
+        The names of ``start`` and ``goal`` in error messages.
+
+    Returns
+    -------
+    SpatialQuery
+
+    Raises
+    ------
+    ShapeError, DimensionMismatchError, DomainError
+        On a pose of the wrong shape, a planar pose, a bad rotation block or last row, a
+        ``free_orientation`` that is not a bool, an unknown or bad option, or a
+        ``max_length`` that is not positive.
+    """
+    st = _as_pose(start, names[0])
+    gl = _as_pose(goal, names[1])
+    if not isinstance(free_orientation, bool | np.bool_):
+        raise DomainError(f"free_orientation must be True or False, got {free_orientation!r}")
+    free = bool(free_orientation)
+    opts = _check_options({} if options is None else options)
+    bound = None if max_length is None else float(_validate.positive(max_length, "max_length"))
+    # the goal frame: the goal is the identity (with a free orientation its rotation only
+    # fixes the frame's axes)
+    rel: Array = np.asarray(np.linalg.solve(gl, st), dtype=np.float64)
+    rel[3] = (0.0, 0.0, 0.0, 1.0)
+    return SpatialQuery(system, st, gl, rel, free, opts, bound)
 
 
 def _bracket(a: Array, b: Array) -> Array:
@@ -507,39 +665,23 @@ def shortest_path_3d(
 ) -> Path:
     """The shortest path found of a spatial system (see :func:`ksynth.shortest_path`)."""
     t0 = time.perf_counter()
-    st = _as_pose(start, "start")
-    gl = _as_pose(goal, "goal")
-    if not isinstance(free_orientation, bool | np.bool_):
-        raise DomainError(f"free_orientation must be True or False, got {free_orientation!r}")
-    free = bool(free_orientation)
-    opts = _check_options(options)
-    bound = None if max_length is None else float(_validate.positive(max_length, "max_length"))
-    tol = float(opts["certify_tol"])
-    # the goal frame: the goal is the identity (with a free orientation its rotation only
-    # fixes the frame's axes)
-    rel = np.linalg.solve(gl, st)
-    rel[3] = (0.0, 0.0, 0.0, 1.0)
-    tw = system.twists
-    if np.abs(tw[:, 3:]).max() == 0.0:
-        return _translations_only(system, st, np.linalg.inv(rel), free, t0, tol)
-    if len(system.controls) == 1:
-        return _single_control(system, st, np.linalg.inv(rel), free, t0, tol)
-    ell = length_unit(system)
-    V, W, rate, ax, cen, opp = kernel_arrays(system, ell)
-    dof = lie_dimension(system)
-    nmax = opts["max_segments"] or _default_segments(len(tw), opp, dof)
-    R0 = np.ascontiguousarray(rel[:3, :3])
-    p0 = np.ascontiguousarray(rel[:3, 3] / ell)
-    vmax = float(np.linalg.norm(V, axis=1).max())
-    wmax = float(rate.max())
-    dist = float(np.linalg.norm(p0))
-    tscale = max(2 * math.pi / wmax, 2.0 * dist / vmax if vmax > 0 else 0.0)
-    K = _kernels.load("spatial")
-    lens, ns, words, durs, _mus, counts = K.search(
-        R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
-        np.int64(dof), float(tscale), np.uint64(opts["seed"]), np.int64(opts["samples"]),
-        np.int64(opts["seeds"]),
+    query = spatial_query(
+        system, start, goal, free_orientation=free_orientation, max_length=max_length,
+        options=options,
     )  # fmt: skip
+    st, rel, free, opts = query.start, query.rel, query.free, query.options
+    bound = query.max_length
+    tol = float(opts["certify_tol"])
+    if query.family is not None:  # exact families, given the goal in the start frame
+        inv: Array = np.asarray(np.linalg.inv(rel), dtype=np.float64)
+        if query.family == "translations":
+            return _translations_only(system, st, inv, free, t0, tol)
+        return _single_control(system, st, inv, free, t0, tol)
+    found_words = query.search()
+    ell, dof, nmax = found_words.ell, found_words.dof, found_words.max_segments
+    R0, p0 = found_words.R0, found_words.p0
+    lens, ns, words, durs = found_words.lens, found_words.ns, found_words.words, found_words.durs
+    counts = found_words.counts
     found = [c for c in range(len(lens)) if np.isfinite(lens[c])]
     if bound is not None:
         found = [c for c in found if lens[c] <= bound]

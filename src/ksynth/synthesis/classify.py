@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,6 +21,9 @@ from ..errors import ControlSetError
 from ..geometry import se2
 from . import curves as _curves
 from .oracle import ClosedForm, multipliers
+
+if TYPE_CHECKING:
+    from ..spatial_search import SpatialQuery
 
 Array = NDArray[np.float64]
 
@@ -316,42 +319,25 @@ SPATIAL_TIE_TOL = 1e-8
 
 
 def _spatial_candidates(
-    system: System, start: Array, free: bool, opts: dict[str, Any]
+    query: SpatialQuery, start: Array
 ) -> list[tuple[float, tuple[str, ...], Array]]:
-    """The spatial search's kept candidates from ``start`` (goal frame, goal the identity):
-    ``(length, control names, durations)``, shortest first (the keep list of
-    :func:`ksynth.spatial_search.shortest_path_3d`, before its relaxed check)."""
-    import math
-
+    """The spatial search's kept candidates from ``start`` (goal frame, goal the identity)
+    with ``query``'s system and options: ``(length, control names, durations)``, shortest
+    first (the keep list of :func:`ksynth.spatial_search.shortest_path_3d`, before its
+    relaxed check)."""
     from .. import _kernels
     from ..errors import SearchFailedError
-    from ..spatial_search import (
-        _default_segments,
-        kernel_arrays,
-        length_unit,
-        lie_dimension,
-        shortest_path_3d,
-    )
+    from ..spatial_search import shortest_path_3d
 
-    tw = system.twists
-    if np.abs(tw[:, 3:]).max() == 0.0 or len(system.controls) == 1:  # exact families
+    system, free, opts = query.system, query.free, query.options
+    if query.family is not None:  # exact families
         p = shortest_path_3d(system, start, np.eye(4), free_orientation=free, **opts)
         return [(p.length, p.names, np.asarray(p.durations, float))]
-    ell = length_unit(system)
-    V, W, rate, ax, cen, opp = kernel_arrays(system, ell)
-    dof = lie_dimension(system)
-    nmax = opts["max_segments"] or _default_segments(len(tw), opp, dof)
-    R0 = np.ascontiguousarray(start[:3, :3])
-    p0 = np.ascontiguousarray(start[:3, 3] / ell)
-    vmax = float(np.linalg.norm(V, axis=1).max())
-    wmax = float(rate.max())
-    tscale = max(2 * math.pi / wmax, 2.0 * float(np.linalg.norm(p0)) / vmax if vmax > 0 else 0.0)
+    found = query.search(start)
+    V, W, rate, ax, cen, _opp = found.arrays
+    nmax, R0, p0 = found.max_segments, found.R0, found.p0
+    lens, ns, words, durs, mus = found.lens, found.ns, found.words, found.durs, found.mus
     K = _kernels.load("spatial")
-    lens, ns, words, durs, mus, _counts = K.search(
-        R0, p0, V, W, rate, ax, cen, opp, free, np.int64(nmax), np.int64(opts["starts"]),
-        np.int64(dof), float(tscale), np.uint64(opts["seed"]), np.int64(opts["samples"]),
-        np.int64(opts["seeds"]),
-    )  # fmt: skip
     out = []
     viol = np.zeros(3)
     for c in range(len(lens)):
@@ -497,28 +483,19 @@ def _classify_spatial(
 ) -> Classification:
     """:func:`classify` for a spatial system: probes on a circle in ``plane``."""
     from ..errors import DomainError
-    from ..spatial_search import (
-        _as_pose,
-        _check_options,
-        length_unit,
-        relaxed_pairs,
-        shortest_path_3d,
-    )
+    from ..spatial_search import length_unit, relaxed_pairs, shortest_path_3d, spatial_query
     from .spatial import PLANES
 
-    q = _as_pose(pose, "pose")
-    g = np.eye(4) if goal is None else _as_pose(goal, "goal")
+    query = spatial_query(system, pose, np.eye(4) if goal is None else goal,
+                          free_orientation=free_orientation, options=options,
+                          names=("pose", "goal"))  # fmt: skip
     if plane not in PLANES:
         raise DomainError(f"plane must be one of {', '.join(PLANES)}, got {plane!r}")
     n = 8 if samples is None else samples
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 3:
         raise DomainError(f"samples must be an integer >= 3, got {samples!r}")
-    if not isinstance(free_orientation, bool | np.bool_):
-        raise DomainError(f"free_orientation must be True or False, got {free_orientation!r}")
-    free = bool(free_orientation)
-    opts = _check_options(options)
-    start: Array = np.asarray(np.linalg.solve(g, q), dtype=np.float64)
-    start[3] = (0.0, 0.0, 0.0, 1.0)
+    free = query.free
+    start: Array = np.asarray(query.rel, dtype=np.float64)
     ell = length_unit(system)
     if radius is None:
         r = 1e-4 * (1.0 + float(np.linalg.norm(start[:3, 3])) / ell) * ell
@@ -533,7 +510,7 @@ def _classify_spatial(
     def at(p: Array) -> tuple[frozenset[str], list[tuple[float, tuple[str, ...], Array]]]:
         st = start.copy()
         st[:3, 3] = p
-        cands = _spatial_candidates(system, st, free, opts)
+        cands = _spatial_candidates(query, st)
         best = cands[0][0]
         tied = [c for c in cands if c[0] <= best + SPATIAL_TIE_TOL * (1.0 + best)]
         return _tie_class(system, tied, floor), cands

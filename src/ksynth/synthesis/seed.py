@@ -202,10 +202,11 @@ def _seed_3d(
 ) -> SeedProcedure:
     """The 10 steps with ``k, c ∈ R³`` (seed Eqs. nc_generic, grad_k, joint_deltas)."""
     from ..pmp import moment
-    from ..spatial_search import _as_pose
+    from ..spatial_search import spatial_query
 
-    q = _as_pose(pose, "pose")
-    g = np.eye(4) if goal is None else _as_pose(goal, "goal")
+    query = spatial_query(system, pose, np.eye(4) if goal is None else goal,
+                          names=("pose", "goal"))  # fmt: skip
+    q, g = query.start, query.goal
     steps: list[tuple[int, str]] = []
     ui, uj, uk = controls
     steps.append((1, f"assume q = {_t(q[:3, 3])} (position) is on a switching curve between "
