@@ -41,14 +41,15 @@ BOTTOM = {"geometry", "errors", "_validate", "tolerances", "_compile_notice", "_
 LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
-    ("models", {"controls", "systems", "path"}),
+    ("models", {"controls", "systems", "path", "path_words", "path_poses"}),
     ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"} | SOLVE),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (
         "faces",
         {"plot", "view", "view_data", "view_figure", "view_page", "view_path3d"}
-        | {"cli", "demo", "style", "__main__"},
+        | {"cli", "cli_common", "cli_paths", "cli_synthesis", "cli_view"}
+        | {"demo", "style", "__main__"},
     ),
 ]
 
@@ -108,6 +109,23 @@ SPLITS = {
         "ksynth.solve_compile",
         "ksynth.solve_search",
         "ksynth.solve",
+    ],
+    "ksynth.path": [
+        "ksynth.path_words",
+        "ksynth.path_poses",
+        "ksynth.path",
+    ],
+    "ksynth.synthesis.atlas": [
+        "ksynth.synthesis.atlas_plan",
+        "ksynth.synthesis.atlas_dask",
+        "ksynth.synthesis.atlas",
+    ],
+    "ksynth.cli": [
+        "ksynth.cli_common",
+        "ksynth.cli_paths",
+        "ksynth.cli_synthesis",
+        "ksynth.cli_view",
+        "ksynth.cli",
     ],
 }
 

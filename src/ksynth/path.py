@@ -7,6 +7,10 @@ Poses are ``(3,)`` arrays ``(x, y, θ)`` for planar systems and ``(4, 4)`` homog
 matrices for spatial ones (see :mod:`ksynth.geometry`). The length of a path is its total
 time; with unit speed it is the distance travelled.
 
+The pieces: :mod:`ksynth.path_words` (:func:`format_word`, :func:`parse_word`) and
+:mod:`ksynth.path_poses` (a start and a rigid transform checked, the exact flow of a
+segment); this module re-exports their names.
+
 Examples
 --------
 >>> import numpy as np
@@ -34,91 +38,13 @@ from ._kernels import load
 from .controls import Control, System
 from .errors import DimensionMismatchError, DomainError, ShapeError, UnknownControlError
 from .geometry import se2, se3
+from .path_poses import _check_rigid, _check_start, _flow
+from .path_words import _is_cusp as _is_cusp
+from .path_words import format_word, parse_word
 
 __all__ = ["Path", "PathBatch", "format_word", "parse_word"]
 
 Array = NDArray[np.float64]
-
-
-def format_word(system: System, names: Sequence[str]) -> str:
-    """The word of a control sequence, as written in the literature.
-
-    Names are concatenated when every control name of the system is one character
-    (Dubins ``"LSR"``) and separated by spaces otherwise (``"L+ R-"``). A ``|`` marks a
-    cusp: consecutive controls whose body-origin velocities point in exactly opposite
-    directions (Reeds–Shepp ``"L+ | R- L-"``, diff-drive ``"F|B"``).
-    """
-    sep = "" if all(len(n) == 1 for n in system.names) else " "
-    out: list[str] = []
-    prev: Control | None = None
-    for n in names:
-        c = system[n]
-        if prev is not None and _is_cusp(prev, c):
-            out.append("|")
-        out.append(c.name)
-        prev = c
-    return sep.join(out)
-
-
-def _is_cusp(a: Control, b: Control) -> bool:
-    va, vb = a.velocity, b.velocity
-    dot = float(va @ vb)
-    scale = float(np.linalg.norm(va) * np.linalg.norm(vb))
-    return dot < 0 and abs(abs(dot) - scale) <= 1e-12 * scale
-
-
-def parse_word(system: System, word: str | Sequence[str]) -> tuple[str, ...]:
-    """Control names of a word: the inverse of :func:`format_word` (``|`` is ignored).
-
-    Accepts a sequence of names, a space-separated string, or (when no name is longer
-    than one character) a plain string such as ``"LSL"``.
-
-    Raises
-    ------
-    UnknownControlError
-        If a name is not one of the system's controls.
-    """
-    if not isinstance(word, str):
-        names = tuple(word)
-    else:
-        text = word.replace("|", " ")
-        names = tuple(text.split())
-        if all(len(n) == 1 for n in system.names):
-            names = tuple("".join(names))
-    for n in names:
-        system.index(n)
-    return names
-
-
-def _check_start(system: System, start: ArrayLike) -> Array:
-    if system.dim == 2:
-        s = _validate.finite(start, "start")
-        if s.shape != (3,):
-            raise ShapeError(f"start of a planar path must have shape (3,), got {s.shape}")
-        return s.copy()
-    s = _validate.finite(start, "start")
-    if s.shape != (4, 4):
-        raise ShapeError(f"start of a spatial path must be a (4, 4) pose, got shape {s.shape}")
-    _check_rigid(s, "start")
-    return s.copy()
-
-
-def _check_rigid(m: Array, name: str) -> None:
-    r = m[..., :3, :3]
-    defect = np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3)).max(initial=0.0)
-    det = np.linalg.det(r)
-    bottom = np.abs(m[..., 3, :] - [0, 0, 0, 1]).max(initial=0.0)
-    if defect > 1e-9 or np.any(det <= 0) or bottom > 0:
-        raise DomainError(
-            f"{name} must be a rigid transform (orthonormal R with det +1, last row 0 0 0 1); "
-            f"orthonormality defect {defect:.3g}"
-        )
-
-
-def _flow(dim: int, pose: Array, twist: Array, t: Array) -> Array:
-    if dim == 2:
-        return se2._flow(pose, twist, t)
-    return np.matmul(pose, se3._exp(twist, t))
 
 
 class Path:

@@ -23,6 +23,10 @@ Resumption: see :mod:`ksynth.synthesis._atlas_store` (a marker per complete bloc
 after its data and linked into place atomically). Running the same call (same system,
 θ, extent, resolution, chunks and ksynth version) on the same store computes only the
 blocks without a marker; a store of another request is refused.
+
+The pieces: :mod:`ksynth.synthesis.atlas_plan` (chunks checked, the request, the store's
+layout and its finalization) and :mod:`ksynth.synthesis.atlas_dask` (:func:`local_cluster`,
+the client, the progress line); this module re-exports their names.
 """
 
 from __future__ import annotations
@@ -31,10 +35,7 @@ import json
 import math
 import os
 import sys
-import time
-import warnings
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path as FsPath
 from typing import Any
@@ -44,8 +45,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import _validate
 from ..controls import System
-from ..errors import ControlSetError, DimensionMismatchError, DomainError, ShapeError
+from ..errors import DomainError, ShapeError
 from . import _atlas_store as _st
+from .atlas_dask import MALLOC_TRIM as MALLOC_TRIM
+from .atlas_dask import _client, _Progress
+from .atlas_dask import local_cluster as local_cluster
+from .atlas_plan import CHUNK_NODES as CHUNK_NODES
+from .atlas_plan import _chunks as _chunks
+from .atlas_plan import _encoding as _encoding
+from .atlas_plan import _finalize, _plan, _prepare, _template
+from .atlas_plan import _request as _request
 from .map import (
     BASE_BYTES,
     CONVENTION,
@@ -54,7 +63,6 @@ from .map import (
     _check_memory,
     _grid,
     _resolution,
-    _theta,
 )
 from .oracle import ClosedForm
 
@@ -62,9 +70,6 @@ Array = NDArray[np.float64]
 
 __all__ = ["Atlas", "AtlasInterruptedError", "atlas", "closed_form_atlas", "open_atlas"]
 
-#: Default number of nodes per chunk for the closed forms (about 0.15–0.3 s of work for
-#: Dubins on one core; dask needs >= ~0.1 s per task to be worth scheduling).
-CHUNK_NODES = 1 << 18
 #: Bytes per node of an atlas held in memory (``store=None``) besides ``W`` bytes of
 #: ``tied`` and 8 per segment slot: six float64 variables, int16 word, int8 status.
 ATLAS_BYTES_PER_NODE = 6 * 8 + 2 + 1
@@ -181,265 +186,6 @@ def closed_form_atlas(
 
 
 # -- the chunked atlas on dask -----------------------------------------------------------
-
-
-def _chunks(chunks: Any, shape: tuple[int, int, int], closed: bool) -> tuple[int, int, int]:
-    """``(cθ, cy, cx)`` from None, an int (slices per chunk), a triple or a dict."""
-    nt, ny, nx = shape
-    if chunks is None:
-        if not closed:
-            return (1, ny, nx)
-        cy, cx = min(ny, 256), min(nx, 256)
-        return (max(1, min(nt, CHUNK_NODES // (cy * cx))), cy, cx)
-    if isinstance(chunks, dict):
-        unknown = set(chunks) - {"theta", "y", "x"}
-        if unknown:
-            raise DomainError(f"chunks keys must be theta, y, x; got {sorted(unknown)}")
-        dflt = _chunks(None, shape, closed)
-        chunks = (chunks.get("theta", dflt[0]), chunks.get("y", dflt[1]), chunks.get("x", dflt[2]))
-    elif isinstance(chunks, int | np.integer) and not isinstance(chunks, bool):
-        chunks = (
-            (int(chunks), ny, nx)
-            if not closed
-            else (int(chunks), *_chunks(None, shape, closed)[1:])
-        )
-    if not isinstance(chunks, tuple | list) or len(chunks) != 3:
-        raise ShapeError(f"chunks must be an int, (cθ, cy, cx) or a dict, got {chunks!r}")
-    out = []
-    for c, n, name in zip(chunks, shape, ("theta", "y", "x"), strict=True):
-        if isinstance(c, bool) or not isinstance(c, int | np.integer) or c < 1:
-            raise DomainError(f"chunks along {name} must be a positive int, got {c!r}")
-        out.append(min(int(c), n))
-    if not closed and (out[1] < ny or out[2] < nx):
-        raise DomainError(
-            "a system solved by continuation is chunked by whole slices (continuation needs "
-            f"each node's neighbours): chunks along y and x must cover the grid {(ny, nx)}, "
-            f"got {tuple(out)}"
-        )
-    return out[0], out[1], out[2]
-
-
-def _plan(
-    system: System, theta: ArrayLike, extent: Sequence[float], resolution: Any, chunks: Any
-) -> _st.Plan:
-    if not isinstance(system, System) or system.dim != 2:
-        raise DimensionMismatchError(
-            f"an atlas maps orientation slices of planar systems; got {getattr(system, 'name', system)!r}"
-        )
-    th = np.atleast_1d(_validate.finite(theta, "theta"))
-    if th.ndim != 1:
-        raise ShapeError(f"theta must be one heading or a 1-D array of them, got shape {th.shape}")
-    th = np.array([_theta(t) for t in th.tolist()])
-    if len(np.unique(th)) != len(th):
-        raise DomainError("theta must not repeat a heading")
-    x, y = _grid(extent, resolution)
-    try:
-        words: tuple[str, ...] | None = ClosedForm.for_system(system).words
-    except ControlSetError:
-        words = None
-    shape = (len(th), len(y), len(x))
-    ch = _chunks(chunks, shape, words is not None)
-    slots = _st.CONTINUATION_SLOTS
-    if words is not None:
-        slots = max(len(letters) for letters in ClosedForm.for_system(system).letters)
-    return _st.Plan(system, th, y, x, ch, words, slots)
-
-
-def _request(plan: _st.Plan) -> dict[str, Any]:
-    """What a store must have been asked for to be resumed by this call."""
-    from .. import __version__
-
-    return {
-        "system": plan.system.to_dict(),
-        "theta": [float.hex(t) for t in plan.theta.tolist()],
-        "x": [float.hex(float(plan.x[0])), float.hex(float(plan.x[-1])), len(plan.x)],
-        "y": [float.hex(float(plan.y[0])), float.hex(float(plan.y[-1])), len(plan.y)],
-        "chunks": list(plan.chunks),
-        "closed_form": plan.closed,
-        "ksynth": __version__,
-    }
-
-
-def _template(plan: _st.Plan, words: Sequence[str] | None) -> Any:
-    """The dataset of a store (lazy zeros), with every coordinate and attribute."""
-    import dask.array as da
-    import xarray as xr
-
-    from . import io
-
-    shape, ch = plan.shape, plan.chunks
-    va = io.variable_attrs(list(words or ()))
-    ca = io.coordinate_attrs()
-    d3 = ("theta", "y", "x")
-    data: dict[str, Any] = {}
-    for name, dt in _st.CELL_VARS.items():
-        data[name] = (d3, da.zeros(shape, chunks=ch, dtype=dt), va[name])
-    data["segments"] = (
-        (*d3, "slot"),
-        da.zeros((*shape, plan.slots), chunks=(*ch, plan.slots)),
-        va["segments"],
-    )
-    coords: dict[str, Any] = {
-        "theta": ("theta", plan.theta, ca["theta"]),
-        "y": ("y", plan.y, ca["y"]),
-        "x": ("x", plan.x, ca["x"]),
-        "slot": ("slot", np.arange(plan.slots), ca["slot"]),
-    }
-    if words is not None:
-        w = len(words)
-        data["optimal_word"] = (d3, da.zeros(shape, chunks=ch, dtype=np.int16), va["optimal_word"])
-        data["tied"] = ((*d3, "word"), da.zeros((*shape, w), chunks=(*ch, w), dtype=bool),
-                        va["tied"])  # fmt: skip
-        coords["word"] = ("word", np.array(list(words), dtype=object), ca["word"])
-    attrs = io.global_attrs(plan.system, closed_form=plan.closed)
-    attrs["history"] = f"ksynth.atlas, chunks (theta, y, x) = {plan.chunks}"
-    return xr.Dataset(data, coords=coords, attrs=attrs)
-
-
-def _encoding(ds: Any) -> dict[str, dict[str, Any]]:
-    # no fill value on ints and bools (-1 is a meaning of optimal_word, not missing data)
-    return {k: {"_FillValue": None} for k, v in ds.data_vars.items() if v.dtype.kind in "iub"}
-
-
-def _prepare(store: FsPath, plan: _st.Plan) -> None:
-    """Create the store's layout, or check that it holds this very request."""
-    meta = _st.meta_dir(store)
-    req = _request(plan)
-    layout = meta / "layout.json"
-    if layout.exists():
-        have = json.loads(layout.read_text())
-        if have != req:
-            diff = sorted(k for k in req if have.get(k) != req[k])
-            raise DomainError(
-                f"store {str(store)!r} holds another atlas (different {', '.join(diff)}); "
-                "give another store, or delete this one to start again"
-            )
-        return
-    if store.exists() and any(store.iterdir()) and not meta.is_dir():
-        raise DomainError(f"store {str(store)!r} exists and is not a ksynth atlas store")
-    ds = _template(plan, plan.words)
-    ds.to_zarr(store, mode="w", compute=False, zarr_format=2, consolidated=True,
-               encoding=_encoding(ds))  # fmt: skip
-    (meta / "done").mkdir(parents=True, exist_ok=True)
-    tmp = meta / "layout.json.tmp"
-    tmp.write_text(json.dumps(req))
-    os.replace(tmp, layout)  # the layout is complete: blocks may now be marked
-
-
-def _finalize(store: FsPath, plan: _st.Plan) -> None:
-    """Continuation stores: the word table, ``optimal_word`` and ``tied`` once all is solved."""
-    import zarr
-
-    final = _st.meta_dir(store) / "final"
-    if plan.closed or final.exists():
-        return
-    blocks = plan.blocks()
-    words = tuple(sorted({w for b in blocks for w in _st.block_words(store, b)["words"]}))
-    full = _template(plan, words)
-    extra = full[["optimal_word", "tied"]]
-    with warnings.catch_warnings():  # zarr notes the .ksynth folder, which it does not know
-        warnings.filterwarnings("ignore", message="Object at .ksynth is not recognized")
-        extra.to_zarr(store, mode="a", compute=False, zarr_format=2, consolidated=False,
-                      encoding=_encoding(extra))  # fmt: skip
-        g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
-        for b in blocks:
-            staged = _st.block_words(store, b)
-            word, tied = _st.remap_words(staged["words"], staged["word"], staged["tied"], words)
-            reg = plan.region(b)
-            _st.put(g, "optimal_word", reg, word)
-            _st.put(g, "tied", reg, tied)
-        zarr.consolidate_metadata(str(store), zarr_format=2)
-    final.write_text("complete\n")
-
-
-class _Progress:
-    """``atlas: 12/128 chunks (9%), 3.1 s, ETA 20 s`` on stderr; the count only grows."""
-
-    def __init__(self, total: int, done: int, enabled: bool, label: str):
-        self.total, self.done, self.start_done = total, done, done
-        self.enabled, self.label = enabled, label
-        self.t0 = time.perf_counter()
-        self.last = -math.inf
-        self.tty = sys.stderr.isatty()
-        self.show(force=True)
-
-    def step(self) -> None:
-        self.done += 1
-        self.show(force=self.done == self.total)
-
-    def show(self, force: bool = False) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if not force and now - self.last < (0.2 if self.tty else 2.0):
-            return
-        self.last = now
-        el = now - self.t0
-        ran = self.done - self.start_done
-        left = self.total - self.done
-        eta = f"ETA {el / ran * left:.0f} s" if ran and left else ("done" if not left else "ETA ?")
-        frac = self.done / self.total if self.total else 1.0
-        bar = "#" * int(24 * frac)
-        msg = (f"{self.label}: [{bar:<24}] {self.done}/{self.total} chunks ({frac:4.0%}), "
-               f"{el:.1f} s, {eta}")  # fmt: skip
-        if self.tty:
-            print("\r" + msg, end="\n" if not left else "", file=sys.stderr, flush=True)
-        else:
-            print(msg, file=sys.stderr, flush=True)
-
-
-#: glibc's malloc setting that dask's nanny exports to its workers by default
-#: (``distributed.nanny.pre-spawn-environ``); ksynth's own cluster starts without it.
-MALLOC_TRIM = "MALLOC_TRIM_THRESHOLD_"
-
-
-def local_cluster(workers: int) -> Any:
-    """The ``LocalCluster`` that :func:`atlas` starts: ``workers`` processes, one thread each.
-
-    Its workers run with glibc's default malloc: dask's nanny exports
-    ``MALLOC_TRIM_THRESHOLD_=65536`` to its workers, and an explicit trim threshold turns
-    off glibc's sliding mmap threshold, so every array over 128 KiB is a fresh ``mmap``
-    whose pages fault in on first touch (a ``(4, 256, 256)`` Dubins chunk: 30 000 page
-    faults instead of 7 000, 25–30 % more CPU; ``benchmarks/diag_atlas_worker.py``).
-    The nanny also leaves the variable in this process's environment, which later spawned
-    workers inherit, so it is removed from the environment while the workers start and put
-    back after. A cluster given by ``client=`` is used as it is.
-    """
-    import dask
-    from distributed import LocalCluster
-
-    had = os.environ.pop(MALLOC_TRIM, None)
-    try:
-        with dask.config.set({f"distributed.nanny.pre-spawn-environ.{MALLOC_TRIM}": None}):
-            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                dashboard_address=":0")  # fmt: skip
-    finally:
-        if had is not None:
-            os.environ[MALLOC_TRIM] = had
-
-
-@contextmanager
-def _client(client: Any, workers: int | None) -> Iterator[Any]:
-    """The given client, a client of the scheduler at an address, or a new LocalCluster."""
-    from distributed import Client
-
-    if client is not None and not isinstance(client, str):
-        yield client
-        return
-    if isinstance(client, str):
-        c = Client(client)
-        try:
-            yield c
-        finally:
-            c.close()
-        return
-    cluster = local_cluster(workers or os.cpu_count() or 1)
-    c = Client(cluster)
-    try:
-        yield c
-    finally:
-        c.close()
-        cluster.close()
 
 
 def _run(client: Any, fn: Any, args: list[tuple[Any, ...]], progress: _Progress) -> Iterator[Any]:
