@@ -22,6 +22,7 @@ from typing import Any
 from . import __version__
 from .cli_common import _fmt as _fmt
 from .cli_common import _progress_bar as _progress_bar
+from .cli_common import _save_plot as _save_plot
 from .cli_common import _system as _system
 from .cli_common import _writable as _writable
 from .cli_paths import _cmd_certify, _cmd_path, _cmd_systems, _cmd_warmup

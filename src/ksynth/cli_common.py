@@ -50,3 +50,13 @@ def _progress_bar() -> Any:
             print(file=sys.stderr)
 
     return report
+
+
+def _save_plot(drawing: Any, out: str) -> None:
+    """Draw ``drawing.plot()`` with matplotlib's Agg backend into the figure file ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = drawing.plot()
+    ax.figure.savefig(out, dpi=110, bbox_inches="tight")
+    print(f"wrote {out}")

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from .cli_common import _fmt, _progress_bar, _system, _writable
+from .cli_common import _fmt, _progress_bar, _save_plot, _system, _writable
 
 
 def _cmd_synthesis(args: argparse.Namespace) -> int:
@@ -35,12 +35,7 @@ def _cmd_synthesis(args: argparse.Namespace) -> int:
         n = [c for c in m.curves if c.kind == kind]
         print(f"  {kind:<10} curves: {len(n)} ({sum(len(c.points) for c in n)} points)")
     if args.out:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        ax = m.plot()
-        ax.figure.savefig(args.out, dpi=110, bbox_inches="tight")
-        print(f"wrote {args.out}")
+        _save_plot(m, args.out)
     if args.data:
         if str(args.data).endswith(".zarr"):
             m.to_zarr(args.data)
@@ -71,12 +66,7 @@ def _spatial_slice(system: Any, args: argparse.Namespace, t0: float) -> int:
     for w, mask in sorted(s.labels().items(), key=lambda kv: -int(kv[1].sum())):
         print(f"  word {w or '(empty)':<28} {int(mask.sum())} nodes")
     if args.out:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        ax = s.plot()
-        ax.figure.savefig(args.out, dpi=110, bbox_inches="tight")
-        print(f"wrote {args.out}")
+        _save_plot(s, args.out)
     if args.data:
         try:
             from .synthesis.spatial_io import write
