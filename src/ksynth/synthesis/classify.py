@@ -318,6 +318,11 @@ def _classify_by_continuation(system: System, start: Array, radius: float | None
 SPATIAL_TIE_TOL = 1e-8
 
 
+def _longer(Lv: float, L: float) -> bool:
+    """Whether a word of length ``Lv`` is longer than ``L`` by more than the tie tolerance."""
+    return Lv > L + SPATIAL_TIE_TOL * (1.0 + L)
+
+
 def _spatial_candidates(
     query: SpatialQuery, start: Array
 ) -> list[tuple[float, tuple[str, ...], Array]]:
@@ -325,51 +330,27 @@ def _spatial_candidates(
     with ``query``'s system and options: ``(length, control names, durations)``, shortest
     first (the keep list of :func:`ksynth.spatial_search.shortest_path_3d`, before its
     relaxed check)."""
-    from .. import _kernels
     from ..errors import SearchFailedError
-    from ..spatial_search import shortest_path_3d
+    from ..spatial_search import drop_short_segments, shortest_path_3d
 
     system, free, opts = query.system, query.free, query.options
     if query.family is not None:  # exact families
         p = shortest_path_3d(system, start, np.eye(4), free_orientation=free, **opts)
         return [(p.length, p.names, np.asarray(p.durations, float))]
     found = query.search(start)
-    V, W, rate, ax, cen, _opp = found.arrays
     nmax, R0, p0 = found.max_segments, found.R0, found.p0
     lens, ns, words, durs, mus = found.lens, found.ns, found.words, found.durs, found.mus
-    K = _kernels.load("spatial")
     out = []
     viol = np.zeros(3)
     for c in range(len(lens)):
         if not np.isfinite(lens[c]):
             continue
-        w, n, t, mu = words[c].copy(), int(ns[c]), durs[c].copy(), mus[c].copy()
-        L = float(lens[c])
+        word = (words[c].copy(), int(ns[c]), durs[c].copy(), mus[c].copy())
         # drop short segments (up to 5 % of the length) wherever the shorter word, solved
         # again from these durations, ties and passes the maximum condition (as
         # spatial_synthesis does): one path, one word
-        changed = True
-        while changed and n > 1:
-            changed = False
-            for d in sorted(range(n), key=lambda k_: float(t[k_])):
-                if t[d] > 0.05 * L:
-                    break
-                keep = [k_ for k_ in range(n) if k_ != d]
-                wv = np.zeros_like(w)
-                tv = np.zeros_like(t)
-                wv[: n - 1] = w[keep]
-                tv[: n - 1] = t[keep]
-                nv = int(K.tidy(wv, n - 1, tv, rate))
-                mv = mu.copy()
-                g = K.lagrange(wv, nv, tv[:nv], mv, R0, p0, V, W, rate, ax, cen, free, 30)
-                Lv = float(tv[:nv].sum())
-                if not g < 1e-9 or Lv > L + SPATIAL_TIE_TOL * (1.0 + L):
-                    continue
-                if K.violation(wv, nv, tv, mv, R0, p0, V, W, rate, ax, cen, free, viol) > 1e-7:
-                    continue
-                w, n, t, mu, L = wv, nv, tv, mv, Lv
-                changed = True
-                break
+        w, n, t, _, L = drop_short_segments(found.arrays, R0, p0, free, word, float(lens[c]),
+                                            _longer, viol, follow=True)  # fmt: skip
         names = tuple(system.controls[int(w[j])].name for j in range(n))
         out.append((L, names, np.array(t[:n], float)))
     if not out:

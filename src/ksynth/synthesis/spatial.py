@@ -32,7 +32,14 @@ from ..controls import System
 from ..errors import DimensionMismatchError, DomainError, NoMinimizerError, UnreachableGoalError
 from ..geometry import se3
 from ..path import Path
-from ..spatial_search import kernel_arrays, length_unit, relaxed_system, shortest_path_3d
+from ..spatial_search import (
+    drop_short_segments,
+    kernel_arrays,
+    length_unit,
+    relaxed_system,
+    shortest_path_3d,
+    without_segment,
+)
 from .map import STATUS
 
 __all__ = ["PLANES", "SpatialSlice", "spatial_synthesis"]
@@ -244,17 +251,6 @@ def spatial_synthesis(
         p[b] = y[j] / ell
         return np.ascontiguousarray(R), p
 
-    def without(
-        w: NDArray[np.int64], n: int, t: Array, d: int
-    ) -> tuple[NDArray[np.int64], int, Array]:
-        """The word without segment ``d`` (tidied: neighbours merged, whole turns dropped)."""
-        keep_ = [k_ for k_ in range(n) if k_ != d]
-        wv = np.zeros_like(w)
-        tv = np.zeros_like(t)
-        wv[: n - 1] = w[keep_]
-        tv[: n - 1] = t[keep_]
-        return wv, int(K.tidy(wv, n - 1, tv, rate)), tv
-
     def simplest(
         j: int, i: int, w: NDArray[np.int64], n: int, t: Array, mu: Array
     ) -> tuple[NDArray[np.int64], int, Array, Array]:
@@ -262,23 +258,10 @@ def spatial_synthesis(
         1e-10) and still passes the maximum condition: one label for one path (a planar
         set in 3-D has families of tied longer words)."""
         R0, p0 = start_of(j, i)
-        L = float(t[:n].sum())
-        changed = True
-        while changed and n > 1:
-            changed = False
-            for d in sorted(range(n), key=lambda k_: float(t[k_])):
-                if t[d] > 0.05 * L:
-                    break
-                wv, nv, tv = without(w, n, t, d)
-                mv = mu.copy()
-                g = K.lagrange(wv, nv, tv[:nv], mv, R0, p0, V, W, rate, ax, cen, free, 30)
-                if not g < 1e-9 or float(tv[:nv].sum()) > L * (1 + 1e-10) + 1e-15:
-                    continue
-                if K.violation(wv, nv, tv, mv, R0, p0, V, W, rate, ax, cen, free, out) > 1e-7:
-                    continue
-                w, n, t, mu = wv, nv, tv, mv
-                changed = True
-                break
+        w, n, t, mu, _ = drop_short_segments(
+            (V, W, rate, ax, cen), R0, p0, free, (w, n, t, mu), float(t[:n].sum()),
+            lambda Lv, L: Lv > L * (1 + 1e-10) + 1e-15, out,
+        )  # fmt: skip
         return w, n, t, mu
 
     def record(j: int, i: int, w: NDArray[np.int64], n: int, t: Array, mu: Array) -> None:
@@ -370,7 +353,7 @@ def spatial_synthesis(
             total = float(t_nb[:n_nb].sum())
             for drop in range(n_nb):
                 if t_nb[drop] < 0.05 * total and n_nb > 1:
-                    variants.append(without(w_nb, n_nb, t_nb, drop))
+                    variants.append(without_segment(w_nb, n_nb, t_nb, drop, rate))
             for w0, n0, t0 in variants:
                 cand = _continued(w0, n0, t0, mu_nb)
                 if cand is None:
