@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -100,6 +101,43 @@ def _index_in(U: System, c: Control) -> int:
     return j if d[j] <= 1e-12 * max(1.0, float(np.abs(tw).max())) else -1
 
 
+def _buffers(K: int, m: int, d: int) -> tuple[NDArray[Any], ...]:
+    """The model kernel's outputs for ``K`` segments, ``m`` controls, twists of size ``d``:
+    ``rows, a, b, e, rot, span, rate, t0, seg, own`` (filled by the kernel)."""
+    rows = np.empty((K, d))
+    a = np.empty((K, m, d))
+    b = np.empty((K, m, d))
+    e = np.empty((K, m, d))
+    rot = np.empty(K, dtype=np.bool_)
+    span = np.empty(K)
+    rate = np.empty(K)
+    t0 = np.empty(K)
+    seg = np.empty(K, dtype=np.intp)
+    own = np.empty(K, dtype=np.intp)
+    return rows, a, b, e, rot, span, rate, t0, seg, own
+
+
+def _assemble(
+    dim: int,
+    n: int,
+    out: tuple[NDArray[Any], ...],
+    p0: Array,
+    U: System,
+    path: Path,
+    goal: Array,
+) -> PathModel:
+    """The :class:`PathModel` of the kernel's first ``n`` active segments (``out`` of
+    :func:`_buffers`), each segment's control found in ``U`` where the kernel left -1."""
+    rows, a, b, e, rot, span, rate, t0, seg, own = out
+    own = own[:n]
+    for i in np.flatnonzero(own < 0):
+        own[i] = _index_in(U, path.controls[int(seg[i])])
+    return PathModel(
+        dim, rows[:n], a[:n], b[:n], e[:n], rot[:n], span[:n], rate[:n], t0[:n],
+        tuple(int(v) for v in seg[:n]), own, p0, U, path, goal,
+    )  # fmt: skip
+
+
 def planar_model(path: Path, U: System, min_dur: float) -> PathModel:
     """The model of a planar path against the control set ``U`` (compiled kernel).
 
@@ -119,29 +157,11 @@ def planar_model(path: Path, U: System, min_dur: float) -> PathModel:
     """
     K, m = len(path.controls), len(U)
     tw = np.array([c.twist for c in path.controls]).reshape(K, 3)
-    rows = np.empty((K, 3))
-    a = np.empty((K, m, 3))
-    b = np.empty((K, m, 3))
-    e = np.empty((K, m, 3))
-    rot = np.empty(K, dtype=np.bool_)
-    span = np.empty(K)
-    rate = np.empty(K)
-    t0 = np.empty(K)
-    seg = np.empty(K, dtype=np.intp)
-    own = np.empty(K, dtype=np.intp)
+    out = _buffers(K, m, 3)
     goal = np.empty(3)
     st = np.array(path.start)  # writeable copies: one compiled signature
-    n = load("pmp").model2d(
-        st, tw, np.array(path.durations), U.twists, min_dur, rows, a, b, e, rot, span, rate, t0, seg,
-        own, goal,
-    )  # fmt: skip
-    own = own[:n]
-    for i in np.flatnonzero(own < 0):
-        own[i] = _index_in(U, path.controls[int(seg[i])])
-    return PathModel(
-        2, rows[:n], a[:n], b[:n], e[:n], rot[:n], span[:n], rate[:n], t0[:n],
-        tuple(int(v) for v in seg[:n]), own, st[:2].copy(), U, path, goal,
-    )  # fmt: skip
+    n = load("pmp").model2d(st, tw, np.array(path.durations), U.twists, min_dur, *out, goal)
+    return _assemble(2, n, out, st[:2].copy(), U, path, goal)
 
 
 def spatial_model(path: Path, U: System, min_dur: float) -> PathModel:
@@ -163,30 +183,14 @@ def spatial_model(path: Path, U: System, min_dur: float) -> PathModel:
     """
     K, m = len(path.controls), len(U)
     tw = np.array([c.twist for c in path.controls]).reshape(K, 6)
-    rows = np.empty((K, 6))
-    a = np.empty((K, m, 6))
-    b = np.empty((K, m, 6))
-    e = np.empty((K, m, 6))
-    rot = np.empty(K, dtype=np.bool_)
-    span = np.empty(K)
-    rate = np.empty(K)
-    t0 = np.empty(K)
-    seg = np.empty(K, dtype=np.intp)
-    own = np.empty(K, dtype=np.intp)
+    out = _buffers(K, m, 6)
     goal = np.eye(4)
     st = np.array(path.start)
     n = load("pmp").model3d(
-        st[:3, :3].copy(), tw, np.array(path.durations), U.twists, min_dur, rows, a, b, e,
-        rot, span, rate, t0, seg, own, goal,
-    )  # fmt: skip
+        st[:3, :3].copy(), tw, np.array(path.durations), U.twists, min_dur, *out, goal
+    )
     goal[:3, 3] += st[:3, 3]
-    own = own[:n]
-    for i in np.flatnonzero(own < 0):
-        own[i] = _index_in(U, path.controls[int(seg[i])])
-    return PathModel(
-        3, rows[:n], a[:n], b[:n], e[:n], rot[:n], span[:n], rate[:n], t0[:n],
-        tuple(int(v) for v in seg[:n]), own, st[:3, 3].copy(), U, path, goal,
-    )  # fmt: skip
+    return _assemble(3, n, out, st[:3, 3].copy(), U, path, goal)
 
 
 def path_model(path: Path, controls: System, min_duration: float) -> PathModel:
