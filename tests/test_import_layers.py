@@ -37,12 +37,21 @@ SOLVE = {
     "solve_compile",
     "solve_search",
 }
+#: The pieces of ``spatial_search`` (see ``SPLITS``).
+SPATIAL = {
+    "spatial_system",
+    "spatial_words",
+    "spatial_front",
+    "spatial_exact",
+    "spatial_relaxed",
+    "spatial_search",
+}
 BOTTOM = {"geometry", "errors", "_validate", "tolerances", "_compile_notice", "_numba_cache"}
 LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
     ("models", {"controls", "systems", "path", "path_words", "path_poses"}),
-    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "solve"} | SOLVE),
+    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "solve"} | SOLVE | SPATIAL),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (
@@ -109,6 +118,14 @@ SPLITS = {
         "ksynth.solve_compile",
         "ksynth.solve_search",
         "ksynth.solve",
+    ],
+    "ksynth.spatial_search": [
+        "ksynth.spatial_system",
+        "ksynth.spatial_words",
+        "ksynth.spatial_front",
+        "ksynth.spatial_exact",
+        "ksynth.spatial_relaxed",
+        "ksynth.spatial_search",
     ],
     "ksynth.path": [
         "ksynth.path_words",
