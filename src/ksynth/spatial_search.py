@@ -36,11 +36,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import spatial_front
 from .controls import System
 from .errors import SearchFailedError
 from .path import Path
 from .spatial_exact import _finish, _single_control, _translations_only
-from .spatial_front import DEFAULTS as DEFAULTS
 from .spatial_front import WORD_BUDGET as WORD_BUDGET
 from .spatial_front import SpatialQuery as SpatialQuery
 from .spatial_front import WordSearch as WordSearch
@@ -75,6 +75,10 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+#: Options of the spatial search (``shortest_path(..., **options)``): the very dict of
+#: :mod:`ksynth.spatial_front`, which checks options against it.
+DEFAULTS: dict[str, Any] = spatial_front.DEFAULTS
 
 
 def shortest_path_3d(
