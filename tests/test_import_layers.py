@@ -37,22 +37,28 @@ SOLVE = {
     "solve_compile",
     "solve_search",
 }
+#: The pieces of ``spatial_search`` (see ``SPLITS``).
+SPATIAL = {
+    "spatial_system",
+    "spatial_words",
+    "spatial_front",
+    "spatial_exact",
+    "spatial_relaxed",
+    "spatial_search",
+}
 BOTTOM = {"geometry", "errors", "_validate", "tolerances", "_compile_notice", "_numba_cache"}
 LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
-    ("models", {"controls", "systems", "path"}),
-    (
-        "solvers",
-        {"dubins", "reeds_shepp", "_closed_form", "spatial_search", "spatial_planar", "solve"}
-        | SOLVE,
-    ),
+    ("models", {"controls", "systems", "path", "path_words", "path_poses"}),
+    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "solve"} | SOLVE | SPATIAL | {"spatial_planar"}),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (
         "faces",
         {"plot", "view", "view_data", "view_figure", "view_page", "view_path3d"}
-        | {"cli", "demo", "style", "__main__"},
+        | {"cli", "cli_common", "cli_paths", "cli_synthesis", "cli_view"}
+        | {"demo", "style", "__main__"},
     ),
 ]
 
@@ -112,6 +118,31 @@ SPLITS = {
         "ksynth.solve_compile",
         "ksynth.solve_search",
         "ksynth.solve",
+    ],
+    "ksynth.spatial_search": [
+        "ksynth.spatial_system",
+        "ksynth.spatial_words",
+        "ksynth.spatial_front",
+        "ksynth.spatial_exact",
+        "ksynth.spatial_relaxed",
+        "ksynth.spatial_search",
+    ],
+    "ksynth.path": [
+        "ksynth.path_words",
+        "ksynth.path_poses",
+        "ksynth.path",
+    ],
+    "ksynth.synthesis.atlas": [
+        "ksynth.synthesis.atlas_plan",
+        "ksynth.synthesis.atlas_dask",
+        "ksynth.synthesis.atlas",
+    ],
+    "ksynth.cli": [
+        "ksynth.cli_common",
+        "ksynth.cli_paths",
+        "ksynth.cli_synthesis",
+        "ksynth.cli_view",
+        "ksynth.cli",
     ],
 }
 

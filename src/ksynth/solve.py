@@ -417,9 +417,10 @@ def _spatial(
             **options,
         )  # fmt: skip
     t0 = time.perf_counter()
-    st = spatial_search._as_pose(start, "start")
-    gl = spatial_search._as_pose(goal, "goal")
-    opts = spatial_search._check_options(options)
+    query = spatial_search.spatial_query(
+        system, start, goal, max_length=max_length, options=options
+    )
+    st, gl, opts = query.start, query.goal, query.options
     unused = sorted(k for k in options if k != "certify_tol")
     if unused:
         raise DomainError(
