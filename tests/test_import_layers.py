@@ -51,7 +51,10 @@ LAYERS = [
     ("geometry", BOTTOM),
     ("kernels", {"_kernels"}),
     ("models", {"controls", "systems", "path", "path_words", "path_poses"}),
-    ("solvers", {"dubins", "reeds_shepp", "_closed_form", "solve"} | SOLVE | SPATIAL | {"spatial_planar"}),
+    (
+        "solvers",
+        {"dubins", "reeds_shepp", "_closed_form", "solve"} | SOLVE | SPATIAL | {"spatial_planar"},
+    ),
     ("certificate", {"pmp"}),
     ("synthesis", {"synthesis"}),
     (
