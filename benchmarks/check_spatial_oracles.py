@@ -9,7 +9,11 @@ ksynth longer than a bound (or an infimum above one), goal missed (1e-9, flown w
 goal, both words and lengths) and written as JSON to ``--json`` if given. Printed, never
 asserted; the exit status is 1 if any query is longer than a bound or misses its goal.
 
-    python benchmarks/check_spatial_oracles.py [--full 100] [--free 50] [--json out.json]
+    python benchmarks/check_spatial_oracles.py [--full 100] [--free 50] [--seed 16]
+        [--json out.json]
+
+With the default seed the queries are those of the tests (``full_query(13)`` is the known
+miss recorded in ``KNOWN_MISSES``); another ``--seed`` draws new ones.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--full", type=int, default=100, help="full-pose queries (default 100)")
     ap.add_argument("--free", type=int, default=50, help="position-only queries (default 50)")
     ap.add_argument("--first", type=int, default=0, help="index of the first query")
+    ap.add_argument("--seed", type=int, default=T.SEED, help=f"query seed (default {T.SEED})")
     ap.add_argument("--json", type=Path, default=None, help="write the failing cases here")
     args = ap.parse_args(argv)
+    T.SEED = args.seed  # the queries and the oracle's draws are seeded by it
     qs = [T.full_query(i) for i in range(args.first, args.first + args.full)]
     qs += [T.free_query(i) for i in range(args.first, args.first + args.free)]
     counts = {k: {"queries": 0, "no minimizer": 0, "longer": 0, "miss": 0, "cert": 0,

@@ -333,6 +333,37 @@ def test_the_checks_can_fail(default_runs: list[Any]) -> None:
     assert any("not an airplane control" in s for s in problems(q, other, bounds))
 
 
+#: Found by the full run (``KSYNTH_SPATIAL_STRESS=100``, 2026-12-18): full-pose query 13
+#: raises ``NoMinimizerError`` with infimum 4.100094 (relaxed R R+D R U S R, not
+#: certified), but the oracle flies the real path below, 4.081578 (its U is a 2.3e-7
+#: sliver: in effect the 6-segment word RDRULR, which the default search enumerates), so
+#: the infimum is 0.45 % above a real path. With ``starts=16`` ksynth raises an infimum of
+#: 4.039299 (R R+U U L D R R+U R, certified): a seed miss of the default 8 seeds.
+KNOWN_MISSES = {
+    ("full", 13): (
+        "URDRULR",
+        [2.3254972478730117e-07, 0.7416485435696986, 0.09937218276289755, 0.5567617129823706,
+         0.5575099045274641, 0.31203179035607786, 1.8142539786545908],
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="full-pose query 13 (full_query(13), seed [16, 0, 13]): ksynth's NoMinimizerError"
+    " infimum 4.100094 is above the real path URDRULR of 4.081578 (a seed miss: starts=16"
+    " gives 4.039299)",
+)
+def test_known_miss_full_13() -> None:
+    q = full_query(13)
+    word, t = KNOWN_MISSES[("full", 13)]
+    tws = [TWISTS[PLANE.names.index(c)] for c in word]
+    assert np.abs(orc.end_expm(q.start, tws, t) - q.goal).max() < REACH  # a real path
+    a = ksynth_answer(q)
+    bad = problems(q, a, [Bound(float(np.sum(t)), word, t, "recorded")])
+    assert not set(bad) - {CERT}, bad
+
+
 @pytest.mark.skipif(
     not os.environ.get("KSYNTH_SPATIAL_STRESS"), reason="set KSYNTH_SPATIAL_STRESS=N"
 )
@@ -341,11 +372,15 @@ def test_stress_airplane_against_the_oracle() -> None:
     qs = [full_query(i) for i in range(n)] + [free_query(i) for i in range(n // 2)]
     bad = []
     uncertified = 0
+    known = 0
     for q in qs:
         a, bounds, p, _ = run_query(q)
         uncertified += CERT in p
+        if (q.kind, q.index) in KNOWN_MISSES:  # asserted by its own strict xfail test
+            known += 1
+            continue
         if set(p) - {CERT}:
             bad.append(record(q, a, bounds, p))
     # certificates are counted, not asserted (test_airplane_certificates_are_ok)
-    print(f"{len(qs)} queries, {uncertified} certificates not ok")
+    print(f"{len(qs)} queries, {uncertified} certificates not ok, {known} known misses")
     assert not bad, (len(bad), bad[:5])
