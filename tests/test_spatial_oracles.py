@@ -333,7 +333,8 @@ def test_the_checks_can_fail(default_runs: list[Any]) -> None:
     assert any("not an airplane control" in s for s in problems(q, other, bounds))
 
 
-#: Found by the full run (``KSYNTH_SPATIAL_STRESS=100``, 2026-12-18): full-pose query 13
+#: Found by ``benchmarks/check_spatial_oracles.py`` (the queries of
+#: ``KSYNTH_SPATIAL_STRESS=100``, 2026-12-18): full-pose query 13
 #: raises ``NoMinimizerError`` with infimum 4.100094 (relaxed R R+D R U S R, not
 #: certified), but the oracle flies the real path below, 4.081578 (its U is a 2.3e-7
 #: sliver: in effect the 6-segment word RDRULR, which the default search enumerates), so
