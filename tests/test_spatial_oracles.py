@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -150,21 +150,24 @@ class Answer:
     cert_ok: bool
     best_path_length: float = np.nan
     seconds: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def ksynth_answer(q: Query) -> Answer:
+    """ksynth's path, or for a ``NoMinimizerError`` its relaxed path and infimum."""
     t0 = time.perf_counter()
+    free = q.kind == "free"
     try:
-        p = ksynth.shortest_path(PLANE, q.start, q.goal, free_orientation=q.kind == "free")
+        p = ksynth.shortest_path(PLANE, q.start, q.goal, free_orientation=free)
     except NoMinimizerError as e:
-        r = e.relaxed_path  # type: ignore[attr-defined]
-        return Answer("inf", float(e.infimum), np.asarray(r.start), [np.asarray(c.twist) for c, _ in r.segments],  # type: ignore[attr-defined]
-                      np.asarray(r.durations, float), r.word, bool(e.certified),  # type: ignore[attr-defined]
-                      float(e.best_path_length), time.perf_counter() - t0)  # type: ignore[attr-defined]  # fmt: skip
-    return Answer("path", float(p.length), np.asarray(p.start), [np.asarray(c.twist) for c, _ in p.segments],
-                  np.asarray(p.durations, float), p.word, bool(p.meta["certificate"]["ok"]),
-                  seconds=time.perf_counter() - t0)  # fmt: skip
+        info: Any = e  # infimum, relaxed_path, certified, best_path_length
+        r = info.relaxed_path
+        return Answer("inf", float(info.infimum), np.asarray(r.start),
+                      [np.asarray(c.twist) for c, _ in r.segments], np.asarray(r.durations, float),
+                      r.word, bool(info.certified), float(info.best_path_length),
+                      time.perf_counter() - t0)  # fmt: skip
+    return Answer("path", float(p.length), np.asarray(p.start),
+                  [np.asarray(c.twist) for c, _ in p.segments], np.asarray(p.durations, float),
+                  p.word, bool(p.meta["certificate"]["ok"]), seconds=time.perf_counter() - t0)  # fmt: skip
 
 
 def _is_control(tw: np.ndarray) -> bool:
