@@ -12,8 +12,9 @@ asserted; the exit status is 1 if any query is longer than a bound or misses its
     python benchmarks/check_spatial_oracles.py [--full 100] [--free 50] [--seed 16]
         [--json out.json]
 
-With the default seed the queries are those of the tests (``full_query(13)`` is the known
-miss recorded in ``KNOWN_MISSES``); another ``--seed`` draws new ones.
+With the default seed the queries are those of the tests; another ``--seed`` draws new
+ones. The misses found so far (seed 16 query 13, seed 17 queries 24 and 57) are recorded
+in the tests' ``KNOWN_MISSES``.
 """
 
 from __future__ import annotations

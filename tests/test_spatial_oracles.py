@@ -83,26 +83,29 @@ class Query:
     start: np.ndarray
     goal: np.ndarray
     flown: tuple[orc.Word, np.ndarray] | None = None
+    seed: int = SEED
 
 
-def full_query(i: int) -> Query:
-    rng = np.random.default_rng([SEED, 0, i])
+def full_query(i: int, seed: int | None = None) -> Query:
+    seed = SEED if seed is None else seed
+    rng = np.random.default_rng([seed, 0, i])
     start = _pose(rng)
     word, t = _flight(rng, 5, 8)
     goal = orc.end_expm(start, [TWISTS[u] for u in word], t)
-    return Query("full", i, start, goal, (word, t))
+    return Query("full", i, start, goal, (word, t), seed)
 
 
-def free_query(i: int) -> Query:
-    rng = np.random.default_rng([SEED, 1, i])
+def free_query(i: int, seed: int | None = None) -> Query:
+    seed = SEED if seed is None else seed
+    rng = np.random.default_rng([seed, 1, i])
     start = _pose(rng)
     goal = _pose(rng)  # its orientation is ignored
     if i % 2 == 0:
         word, t = _flight(rng, 2, 4)
         goal[:3, 3] = orc.end_expm(start, [TWISTS[u] for u in word], t)[:3, 3]
-        return Query("free", i, start, goal, (word, t))
+        return Query("free", i, start, goal, (word, t), seed)
     goal[:3, 3] = start[:3, 3] + start[:3, :3] @ rng.uniform(-3, 3, 3)
-    return Query("free", i, start, goal)
+    return Query("free", i, start, goal, None, seed)
 
 
 @dataclass
@@ -119,7 +122,7 @@ def _name(word: orc.Word) -> str:
 
 def oracle_bounds(q: Query) -> list[Bound]:
     """Feasible paths for ``q`` found by the oracle (their lengths bound the optimum)."""
-    rng = np.random.default_rng([SEED, 2 if q.kind == "full" else 3, q.index])
+    rng = np.random.default_rng([q.seed, 2 if q.kind == "full" else 3, q.index])
     free = q.kind == "free"
     out: list[Bound] = []
     seeds: list[tuple[orc.Word, np.ndarray]] = []
@@ -232,7 +235,7 @@ def run_query(q: Query) -> tuple[Answer, list[Bound], list[str], float]:
 def record(q: Query, a: Answer, bounds: list[Bound], bad: list[str]) -> dict[str, Any]:
     """A failing case, enough to rerun it."""
     best = min(bounds, key=lambda b: b.length) if bounds else None
-    return {"kind": q.kind, "index": q.index, "start": q.start.tolist(), "goal": q.goal.tolist(),
+    return {"kind": q.kind, "seed": q.seed, "index": q.index, "start": q.start.tolist(), "goal": q.goal.tolist(),
             "ksynth": (a.kind, a.word, a.length, a.durations.tolist()),
             "best bound": None if best is None else (best.source, best.word, best.length, best.durations),
             "problems": bad}  # fmt: skip
@@ -336,31 +339,46 @@ def test_the_checks_can_fail(default_runs: list[Any]) -> None:
     assert any("not an airplane control" in s for s in problems(q, other, bounds))
 
 
-#: Found by ``benchmarks/check_spatial_oracles.py`` (the queries of
-#: ``KSYNTH_SPATIAL_STRESS=100``, 2026-12-18): full-pose query 13
-#: raises ``NoMinimizerError`` with infimum 4.100094 (relaxed R R+D R U S R, not
-#: certified), but the oracle flies the real path below, 4.081578 (its U is a 2.3e-7
-#: sliver: in effect the 6-segment word RDRULR, which the default search enumerates), so
-#: the infimum is 0.45 % above a real path. With ``starts=16`` ksynth raises an infimum of
-#: 4.039299 (R R+U U L D R R+U R, certified): a seed miss of the default 8 seeds.
-KNOWN_MISSES = {
-    ("full", 13): (
+#: Real paths shorter than ksynth's answer, found by ``benchmarks/check_spatial_oracles.py``
+#: (2026-12-18; seed 16 = the queries of ``KSYNTH_SPATIAL_STRESS=100``, and ``--seed 17``),
+#: keyed by (kind, seed, index): the oracle's word and durations, and what ksynth answered.
+#: Each oracle word has a sliver (1.5e-7 to 2.5e-7) and is in effect a 6-segment word that
+#: the default search enumerates: seed misses of the default 8 seeds (``starts=16``: 16/13
+#: raises 4.039299, certified; 17/24 returns DRSURU 5.979553; 17/57 raises 5.936175).
+KNOWN_MISSES: dict[tuple[str, int, int], tuple[str, list[float], str]] = {
+    ("full", 16, 13): (
         "URDRULR",
         [2.3254972478730117e-07, 0.7416485435696986, 0.09937218276289755, 0.5567617129823706,
          0.5575099045274641, 0.31203179035607786, 1.8142539786545908],
+        "NoMinimizerError, infimum 4.100094 (relaxed R R+D R U S R) above the real path 4.081578",
+    ),
+    ("full", 17, 24): (
+        "LDRSURU",
+        [1.5436431625855368e-07, 1.121039843203155, 0.5909102620577881, 1.9128974279369533,
+         0.142027678644648, 0.834092509847422, 1.3785851171957715],
+        "path DRLRLURU 6.010068 longer than the real path 5.979553",
+    ),
+    ("full", 17, 57): (
+        "DURSULU",
+        [1.0735296762011937, 2.52536452000153e-07, 0.2958196458132741, 3.3609278607121795,
+         0.6132750425179785, 0.11904135661682422, 0.48621501809332685],
+        "path DRUSLU 5.952110 longer than the real path 5.948809",
     ),
 }  # fmt: skip
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="full-pose query 13 (full_query(13), seed [16, 0, 13]): ksynth's NoMinimizerError"
-    " infimum 4.100094 is above the real path URDRULR of 4.081578 (a seed miss: starts=16"
-    " gives 4.039299)",
-)
-def test_known_miss_full_13() -> None:
-    q = full_query(13)
-    word, t = KNOWN_MISSES[("full", 13)]
+@pytest.mark.parametrize(
+    "key",
+    [
+        pytest.param(k, id=f"{k[0]}-seed{k[1]}-{k[2]}", marks=pytest.mark.xfail(
+            strict=True, reason=f"{k[0]}_query({k[2]}, seed={k[1]}): ksynth's {v[2]} ({v[0]})"))
+        for k, v in KNOWN_MISSES.items()
+    ],
+)  # fmt: skip
+def test_known_miss(key: tuple[str, int, int]) -> None:
+    kind, seed, i = key
+    word, t, _ = KNOWN_MISSES[key]
+    q = (full_query if kind == "full" else free_query)(i, seed)
     tws = [TWISTS[PLANE.names.index(c)] for c in word]
     assert np.abs(orc.end_expm(q.start, tws, t) - q.goal).max() < REACH  # a real path
     a = ksynth_answer(q)
@@ -380,7 +398,7 @@ def test_stress_airplane_against_the_oracle() -> None:
     for q in qs:
         a, bounds, p, _ = run_query(q)
         uncertified += CERT in p
-        if (q.kind, q.index) in KNOWN_MISSES:  # asserted by its own strict xfail test
+        if (q.kind, q.seed, q.index) in KNOWN_MISSES:  # asserted by test_known_miss
             known += 1
             continue
         if set(p) - {CERT}:
