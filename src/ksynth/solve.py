@@ -250,7 +250,8 @@ def shortest_path(
         ``method="analytic"`` on a system without a closed form.
     UnreachableGoalError
         No path reaches the goal: translations only and a different heading, or a goal
-        outside their cone; rotations about one body point and a goal that moves it.
+        outside their cone; rotations about one body point and a goal that moves it; a
+        spatial set that moves in parallel planes and a goal off the start's plane.
     NoMinimizerError
         The shortest time is an infimum no path attains (chattering, e.g. Dubins with only
         ``L`` and ``R`` and a goal whose relaxed optimum needs ``S``).
