@@ -10,9 +10,12 @@ Figures (each a fresh ``LocalCluster`` of worker processes, one thread each, as
 * a 64-slice differential-drive atlas by continuation on 2 workers vs 1 (goal >= 1.7×), at
   ``--dd-resolution`` (default 21: 201² slices take about 15 s each, i.e. 16 min a run);
 * peak resident memory (``ru_maxrss``) of the client process and of each worker for the
-  Dubins atlas at 512²×128 and at 1001²×64: bounded by the chunk, not the grid.
+  Dubins atlas at 512²×128 and at 1001²×64: bounded by the chunk, not the grid;
+* with ``--scaling`` only the 1001²×64 Dubins part and the 512²×128 Dubins atlas on a
+  started cluster of 1 worker against 2, alternated (goal >= 1.7×).
 
-Run: ``python benchmarks/bench_atlas.py [--dd-resolution N] [--quick] [--dubins-only]``.
+Run: ``python benchmarks/bench_atlas.py [--dd-resolution N] [--quick] [--dubins-only]
+[--scaling]``.
 Prints a table; asserts nothing. Old against new, alternated, with the stores compared:
 ``benchmarks/compare_atlas.py``; one block inside and outside a worker:
 ``benchmarks/diag_atlas_worker.py``. Store folders are made in a temporary directory and removed.
@@ -107,18 +110,54 @@ def diff_drive_scaling(tmp: Path, res: int, nt: int, rows: list[tuple[str, str]]
                  f"stores identical: {same}"))  # fmt: skip
 
 
+def dubins_scaling(tmp: Path, res: int, nt: int, rows: list[tuple[str, str]],
+                   rounds: int = 2) -> None:  # fmt: skip
+    """The Dubins atlas to zarr on a started (warmed) cluster of 1 worker and of 2,
+    alternated ``rounds`` times (1, 2, 1, 2, ...); the load average after each run."""
+    import os
+
+    car = systems.dubins()
+    th = np.linspace(-np.pi, np.pi, nt, endpoint=False)
+    times: dict[int, list[float]] = {1: [], 2: []}
+    for r in range(rounds):
+        for n in (1, 2):
+            cl, c = _cluster(n)
+            try:
+                _warm(c, car)
+                t0 = time.perf_counter()
+                ksynth.atlas(car, th, resolution=res, store=tmp / f"s{n}.zarr", client=c,
+                             progress=False)  # fmt: skip
+                times[n].append(time.perf_counter() - t0)
+            finally:
+                c.close()
+                cl.close()
+            shutil.rmtree(tmp / f"s{n}.zarr")
+            print(f"    round {r + 1}, {n} worker(s): {times[n][-1]:.2f} s, "
+                  f"load {os.getloadavg()[0]:.1f}", flush=True)  # fmt: skip
+    ratios = [a / b for a, b in zip(times[1], times[2], strict=True)]
+    rows.append((f"Dubins {res}x{res}x{nt} to zarr, started cluster, 1 worker",
+                 ", ".join(f"{t:.2f} s" for t in times[1])))  # fmt: skip
+    rows.append((f"Dubins {res}x{res}x{nt} to zarr, started cluster, 2 workers",
+                 ", ".join(f"{t:.2f} s" for t in times[2])
+                 + f" -> {', '.join(f'{q:.2f}x' for q in ratios)} (goal >= 1.7x)"))  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dd-resolution", type=int, default=21)
     ap.add_argument("--dd-slices", type=int, default=64)
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
     ap.add_argument("--dubins-only", action="store_true", help="only the 512x512x128 Dubins part")
+    ap.add_argument("--scaling", action="store_true",
+                    help="only Dubins 1001x1001x64 (RSS) and 512x512x128 on 1 vs 2 workers")  # fmt: skip
     args = ap.parse_args()
     rows: list[tuple[str, str]] = []
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         if args.dubins_only:
             parts = [(dubins_to_zarr, 512, 128)]
+        elif args.scaling:
+            parts = [(dubins_to_zarr, 1001, 64), (dubins_scaling, 512, 128)]
         elif args.quick:
             parts = [(dubins_to_zarr, 128, 16), (diff_drive_scaling, 9, 8)]
         else:

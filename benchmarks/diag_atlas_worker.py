@@ -71,11 +71,12 @@ def timed_block(reps: int, block: tuple[int, int, int] = (5, 1, 0)) -> dict[str,
             out = st.compute_block(plan, block)
             t1 = time.perf_counter()
             reg = small.region((0, 0, 0))
-            for name in st.CELL_VARS:
-                st.put(g, name, reg, out[name])
-            st.put(g, st.SLOT_VAR, reg, out["segments"])
-            st.put(g, "optimal_word", reg, out["word"])
-            st.put(g, "tied", reg, out["tied"])
+            values = {name: out[name] for name in st.CELL_VARS}
+            values.update({st.SLOT_VAR: out["segments"], "optimal_word": out["word"],
+                           "tied": out["tied"]})  # fmt: skip
+            for name, value in values.items():  # as run_block writes them
+                if not st.put_chunk(str(d / "s.zarr"), name, reg, value):
+                    st.put(g, name, reg, value)
             t2 = time.perf_counter()
             rows["wall"].append(t1 - t0)
             rows["write"].append(t2 - t1)

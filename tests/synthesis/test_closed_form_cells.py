@@ -1,8 +1,10 @@
 """Closed-form slices of cars given in another body frame, at another speed, with other names.
 
 The per-cell reductions of a closed-form slice (representative word, tie set, segments,
-multipliers) run in one compiled pass (``ksynth._kernels.synthesis.closed_form_cells``).
-They are checked here against independent routes: the generic PMP search for the
+multipliers) run in one compiled pass that also computes each cell's word lengths
+(``ksynth._kernels.synthesis.dubins_cells``, ``reeds_shepp_cells``). They are checked here
+bit for bit against the route through the all-word arrays (``closed_form_cells``), and
+against independent routes: the generic PMP search for the
 length, finite differences of the optimal time for ``k`` (``∇_p T = -k``, references
 §2.9) and the maximum condition ``max_u H_u = 1`` at the start for ``c``.
 """
@@ -16,6 +18,8 @@ import ksynth
 from ksynth import pmp, systems
 from ksynth.controls import Control, System
 from ksynth.synthesis import synthesis
+from ksynth.synthesis.map import _closed_form_cells, _closed_form_cells_batched
+from ksynth.synthesis.oracle import ClosedForm
 
 
 def _moved(system: System, h, speed: float) -> System:
@@ -65,3 +69,38 @@ def test_cells_against_search_gradient_and_maximum_condition(base, h, speed, the
         if checked >= 25:
             break
     assert checked >= 15
+
+
+def _bits(a):
+    a = np.ascontiguousarray(a)
+    return a.view(np.uint64) if a.dtype == np.float64 else a
+
+
+@pytest.mark.parametrize(
+    "car",
+    [
+        systems.dubins(),
+        _moved(systems.dubins(1.3), (0.4, -0.7, 0.9), 2.0),
+        systems.reeds_shepp(),
+        _moved(systems.reeds_shepp(0.8), (-0.3, 0.5, -2.0), 0.5),
+    ],
+    ids=["dubins", "moved-dubins", "reeds-shepp", "moved-reeds-shepp"],
+)
+@pytest.mark.parametrize("theta", [0.0, -2.3, math.pi, 1e7])
+def test_fused_cells_equal_the_all_word_route_bit_for_bit(car, theta):
+    closed = ClosedForm.for_system(car)
+    x = np.linspace(-4, 4, 67)  # includes x = 0 and the nodes of the degenerate cases
+    y = np.linspace(-3, 4, 57)
+    new = _closed_form_cells(closed, theta, x, y)
+    old = _closed_form_cells_batched(closed, theta, x, y)
+    for a, b in zip(new, old, strict=True):
+        assert a.shape == b.shape and a.dtype == b.dtype
+        assert np.array_equal(_bits(a), _bits(b))
+    # written into caller-owned arrays: the same bits
+    ny, nx, k = len(y), len(x), closed.slot_table.shape[1]
+    out = (np.empty((ny, nx), np.int16), np.empty((ny, nx)), np.empty((ny, nx, k)),
+           np.empty((ny, nx, len(closed.words)), bool), *np.empty((3, ny, nx)))  # fmt: skip
+    _closed_form_cells(closed, theta, x, y, out=out)
+    want = (*old[:4], old[4][..., 0], old[4][..., 1], old[4][..., 2])
+    for a, b in zip(out, want, strict=True):
+        assert np.array_equal(_bits(a), _bits(b))

@@ -172,11 +172,12 @@ def compute_block(plan: Plan, block: tuple[int, int, int]) -> dict[str, Any]:
     if plan.closed:
         closed = ClosedForm.for_system(plan.system)
         tied = np.empty((nt, ny, nx, len(closed.words)), dtype=bool)
-        for q, th in enumerate(theta.tolist()):
-            word, best, segs, tm, mu = _closed_form_cells(closed, th, x, y)
-            out["word"][q], out["length"][q], out["segments"][q], tied[q] = word, best, segs, tm
-            out["k1"][q], out["k2"][q], out["c"][q] = mu[..., 0], mu[..., 1], mu[..., 2]
-        out["infimum"][...] = out["length"]
+        out["segments"] = np.empty((nt, ny, nx, plan.slots))  # every slot is written
+        for q, th in enumerate(theta.tolist()):  # the kernel writes into the block's arrays
+            _closed_form_cells(closed, th, x, y, out=(out["word"][q], out["length"][q],
+                               out["segments"][q], tied[q], out["k1"][q], out["k2"][q],
+                               out["c"][q]))  # fmt: skip
+        out["infimum"] = out["length"]  # the same values (only written, never changed)
         out["tied"] = tied
         out["words"] = closed.words
         out["block"] = block
@@ -228,6 +229,63 @@ def put(group: Any, name: str, region: tuple[slice, ...], value: NDArray[Any]) -
     arr[region] = value
 
 
+def put_chunk(store: str, name: str, region: tuple[slice, ...], value: NDArray[Any]) -> bool:
+    """Write ``value``, exactly one zarr chunk of the array ``name``, as its chunk file.
+
+    The bytes zarr writes for ``arr[region] = value`` (zarr format 2: the chunk padded
+    with the fill value to the chunk shape where it crosses the array's end, C order, the
+    array's compressor, no chunk file where every value is the fill value — zarr's
+    ``write_empty_chunks=False``), without zarr's per-call machinery (three times the CPU
+    of the encoding itself for an atlas block). Returns False, having written nothing,
+    where the array is not of that form (another format, filters, another order or
+    dtype, a region that is not one chunk): the caller then writes through zarr.
+    """
+    import json
+
+    d = FsPath(store) / name
+    try:
+        meta = json.loads((d / ".zarray").read_text())
+    except (OSError, ValueError):
+        return False
+    sep = meta.get("dimension_separator", ".")
+    if (meta.get("zarr_format") != 2 or meta.get("order") != "C" or meta.get("filters")
+            or sep not in (".", "/") or np.dtype(meta["dtype"]) != value.dtype
+            or len(meta["shape"]) != value.ndim):  # fmt: skip
+        return False
+    shape, chunks = meta["shape"], meta["chunks"]
+    full = [slice(0, n) for n in shape[len(region) :]]
+    key = []
+    for sl, c, n, v in zip((*region, *full), chunks, shape, value.shape, strict=True):
+        a, b = sl.indices(n)[:2]
+        if a % c or b != min(n, a + c) or b - a != v:
+            return False
+        key.append(str(a // c))
+    fill = meta.get("fill_value")
+    if isinstance(fill, str):  # "NaN", "Infinity", "-Infinity"
+        fill = float(fill)
+    fill_v = np.array(0 if fill is None else fill, dtype=value.dtype)
+    if tuple(value.shape) != tuple(chunks):  # an edge chunk: padded as zarr pads it
+        chunk = np.full(chunks, fill_v, dtype=value.dtype)
+        chunk[tuple(slice(0, v) for v in value.shape)] = value
+    else:
+        chunk = np.ascontiguousarray(value)
+    path = d / sep.join(key)
+    if bool(np.isnan(chunk).all() if fill_v != fill_v else (chunk == fill_v).all()):
+        path.unlink(missing_ok=True)  # zarr keeps no chunk of fill values only
+        return True
+    comp = meta.get("compressor")
+    if comp is None:
+        data = chunk.tobytes()
+    else:
+        from numcodecs import get_codec
+
+        data = bytes(get_codec(comp).encode(chunk))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(data)
+    return True
+
+
 def run_block(store: str, plan: Plan, block: tuple[int, int, int]) -> dict[str, Any]:
     """Compute one block and write it to ``store`` unless it is complete (on a worker).
 
@@ -245,16 +303,21 @@ def run_block(store: str, plan: Plan, block: tuple[int, int, int]) -> dict[str, 
     t0 = time.perf_counter()
     _log(store, f"begin {cid} {os.getpid()}")
     out = compute_block(plan, block)
-    g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
     reg = plan.region(block)
-    for name in CELL_VARS:
-        put(g, name, reg, out[name])
-    put(g, SLOT_VAR, reg, out["segments"])
-    extra: dict[str, Any] = {}
+    values = {name: out[name] for name in CELL_VARS}
+    values[SLOT_VAR] = out["segments"]
     if plan.closed:
-        put(g, "optimal_word", reg, out["word"])
-        put(g, "tied", reg, out["tied"])
-    else:  # the word table is known once every slice is solved: keep the block's own
+        values["optimal_word"] = out["word"]
+        values["tied"] = out["tied"]
+    g = None
+    for name, value in values.items():
+        if not put_chunk(store, name, reg, value):
+            if g is None:
+                g = zarr.open_group(str(store), mode="r+", zarr_format=2, use_consolidated=False)
+            put(g, name, reg, value)
+    extra: dict[str, Any] = {}
+    if not plan.closed:
+        # the word table is known once every slice is solved: keep the block's own
         extra = {"words": np.array(out["words"], dtype=str), "word": out["word"],
                  "tied": out["tied"]}  # fmt: skip
     tmp = mk.with_name(f".{mk.name}.{os.getpid()}.tmp")

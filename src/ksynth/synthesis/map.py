@@ -230,14 +230,69 @@ def synthesis(
 
 
 def _closed_form_cells(
-    closed: ClosedForm, theta: float, x: Array, y: Array
+    closed: ClosedForm,
+    theta: float,
+    x: Array,
+    y: Array,
+    out: tuple[NDArray[Any], ...] | None = None,
 ) -> tuple[NDArray[np.int16], Array, Array, NDArray[np.bool_], Array]:
     """Per-cell representative word, length, segments, tie mask and multipliers.
 
-    Evaluated over blocks of rows (:data:`CHUNK_CELLS` cells) so that only the reduced
-    arrays are held for the whole grid: ``word (ny, nx)``, ``length (ny, nx)``,
-    ``segments (ny, nx, K)``, ``tied (ny, nx, W)`` and ``mu (ny, nx, 3)``.
+    One compiled pass over the slice (``ksynth._kernels.synthesis.dubins_cells`` or
+    ``reeds_shepp_cells``): each cell's word lengths are computed and reduced at once, so
+    only the reduced arrays are held: ``word (ny, nx)``, ``length (ny, nx)``, ``segments
+    (ny, nx, K)``, ``tied (ny, nx, W)`` and ``mu (ny, nx, 3)`` (a view of ``(3, ny, nx)``).
+    The same bits as :func:`_closed_form_cells_batched`, the route through the all-word
+    arrays, which also names the error of a start out of the representable range.
+
+    ``out``: C-contiguous ``(word, length, segments, tied, k1, k2, c)`` to write into
+    (the last three ``(ny, nx)``); then the returned ``mu`` is ``None``.
     """
+    from .._closed_form import _headings_reduced
+
+    ny, nx, nw = len(y), len(x), len(closed.words)
+    table = closed.slot_table
+    k = table.shape[1]
+    mu = None
+    res: tuple[NDArray[Any], ...]
+    if out is None:
+        mu = np.empty((3, ny, nx))
+        res = (np.empty((ny, nx), dtype=np.int16), np.empty((ny, nx)), np.empty((ny, nx, k)),
+               np.empty((ny, nx, nw), dtype=bool), mu[0], mu[1], mu[2])  # fmt: skip
+    else:
+        res = out
+    n = ny * nx
+    flat = []
+    for a, shape in zip(res, ((n,), (n,), (n, k), (n, nw), (n,), (n,), (n,)), strict=True):
+        if not a.flags.c_contiguous:
+            raise ValueError("_closed_form_cells: out arrays must be C-contiguous")
+        flat.append(a.reshape(shape))
+    st = np.empty((ny, nx, 3))
+    st[..., 0] = x
+    st[..., 1] = y[:, None]
+    st[..., 2] = theta
+    world = st.reshape(n, 3)
+    ref = _headings_reduced(np.require(closed._reference(world), np.float64, ("C", "W")))
+    kern = load("synthesis")
+    cells = kern.reeds_shepp_cells if closed.gear else kern.dubins_cells
+    bad = cells(ref, world, float(closed.radius), float(closed.speed), table,
+                closed.system.twists, MAP_TIE_TOL, *flat)  # fmt: skip
+    if bad:  # raises the batch route's error (a start out of the representable range)
+        w, b, s, t, m = _closed_form_cells_batched(closed, theta, x, y)
+        for a, v in zip(res, (w, b, s, t, m[..., 0], m[..., 1], m[..., 2]), strict=True):
+            a[...] = v
+    if out is not None:
+        return res[0], res[1], res[2], res[3], None  # type: ignore[return-value]
+    assert mu is not None
+    return res[0], res[1], res[2], res[3], np.moveaxis(mu, 0, -1)
+
+
+def _closed_form_cells_batched(
+    closed: ClosedForm, theta: float, x: Array, y: Array
+) -> tuple[NDArray[np.int16], Array, Array, NDArray[np.bool_], Array]:
+    """:func:`_closed_form_cells` through the all-word arrays of
+    ``ClosedForm.lengths_segments`` and ``closed_form_cells``, over blocks of rows
+    (:data:`CHUNK_CELLS` cells): the earlier route, kept as the reference of the tests."""
     ny, nx, nw = len(y), len(x), len(closed.words)
     table = closed.slot_table
     word = np.empty((ny, nx), dtype=np.int16)
