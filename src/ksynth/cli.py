@@ -397,6 +397,7 @@ def _cmd_warmup(args: argparse.Namespace) -> int:
         ("generic search", lambda: shortest_path(dd, (0, 1, 0), (0, 0, 0))),
         ("spatial search", lambda: shortest_path(air, np.eye(4), air_goal, max_segments=2)),
         ("synthesis (closed form)", lambda: synthesis(systems.dubins(), 0.5, resolution=11)),
+        ("synthesis (Reeds-Shepp)", lambda: synthesis(systems.reeds_shepp(), 0.5, resolution=7)),
         ("synthesis (continuation)", lambda: synthesis(dd, 0.5, resolution=5)),
     ]  # fmt: skip
     total = time.perf_counter()

@@ -235,7 +235,7 @@ def put_chunk(store: str, name: str, region: tuple[slice, ...], value: NDArray[A
     The bytes zarr writes for ``arr[region] = value`` (zarr format 2: the chunk padded
     with the fill value to the chunk shape where it crosses the array's end, C order, the
     array's compressor, no chunk file where every value is the fill value — zarr's
-    ``write_empty_chunks=False``), without zarr's per-call machinery (three times the CPU
+    ``write_empty_chunks=False``), without zarr's per-call machinery (3–4 times the CPU
     of the encoding itself for an atlas block). Returns False, having written nothing,
     where the array is not of that form (another format, filters, another order or
     dtype, a region that is not one chunk): the caller then writes through zarr.
