@@ -305,3 +305,36 @@ def test_own_cluster_workers_run_without_dask_malloc_trim(monkeypatch, tmp_path)
         c.close()
         cl.close()
     assert os.environ["MALLOC_TRIM_THRESHOLD_"] == "65536"  # the caller's environment kept
+
+
+@pytest.mark.parametrize(
+    "car, res, nt, chunks",
+    [(systems.dubins(), 300, 7, None), (systems.reeds_shepp(0.8), 90, 3, (2, 32, 50))],
+    ids=["dubins", "reeds-shepp"],
+)
+def test_chunk_files_written_directly_are_zarrs_bytes(monkeypatch, tmp_path, car, res, nt, chunks):
+    # put_chunk writes each block's zarr chunk files itself; they must be the very files
+    # zarr writes (edge chunks padded, no file for a chunk of fill values only)
+    from ksynth.synthesis.atlas import _plan, _prepare
+
+    th = np.linspace(-np.pi, np.pi, nt, endpoint=False)
+    plan = _plan(car, th, (-4.0, 4.0, -4.0, 4.0), res, chunks)
+    stores = []
+    for direct in (True, False):
+        path = tmp_path / f"direct{direct}.zarr"
+        _prepare(path, plan)
+        with monkeypatch.context() as m:
+            if not direct:
+                m.setattr(store_mod, "put_chunk", lambda *a: False)
+            for b in plan.blocks():
+                store_mod.run_block(str(path), plan, b)
+        stores.append(path)
+
+    def files(p):
+        return {
+            q.relative_to(p): q for q in p.rglob("*") if q.is_file() and ".ksynth" not in q.parts
+        }
+
+    a, b = files(stores[0]), files(stores[1])
+    assert set(a) == set(b)
+    assert all(a[k].read_bytes() == b[k].read_bytes() for k in a)

@@ -270,7 +270,10 @@ def put_chunk(store: str, name: str, region: tuple[slice, ...], value: NDArray[A
     else:
         chunk = np.ascontiguousarray(value)
     path = d / sep.join(key)
-    if bool(np.isnan(chunk).all() if fill_v != fill_v else (chunk == fill_v).all()):
+    nan_fill = bool(fill_v != fill_v)
+    first = chunk.reshape(-1)[:1]  # a chunk of data seldom starts with the fill value
+    empty = bool(np.isnan(first).all() if nan_fill else (first == fill_v).all())
+    if empty and bool(np.isnan(chunk).all() if nan_fill else (chunk == fill_v).all()):
         path.unlink(missing_ok=True)  # zarr keeps no chunk of fill values only
         return True
     comp = meta.get("compressor")
