@@ -32,6 +32,8 @@ from ..controls import System
 from ..errors import DimensionMismatchError, DomainError, NoMinimizerError, UnreachableGoalError
 from ..geometry import se3
 from ..path import Path
+from ..solve import shortest_path
+from ..spatial_planar import planar_reduction
 from ..spatial_search import (
     drop_short_segments,
     kernel_arrays,
@@ -228,6 +230,9 @@ def spatial_synthesis(
     K = _kernels.load("spatial")
     relaxed = relaxed_system(system)
     m_real = len(system.controls)
+    # a set that moves in parallel planes: full searches by its planar reduction (exact;
+    # the word search's own options, if given, keep the word search)
+    planar = planar_reduction(system) if not free and not options else None
     ell = length_unit(system)
     V, W, rate, ax, cen, _opp = kernel_arrays(relaxed, ell)
     a, b = PLANES[plane]
@@ -297,7 +302,14 @@ def spatial_synthesis(
         q[:3, :3] = R
         q[a, 3], q[b, 3] = x[i], y[j]
         try:
-            p = shortest_path_3d(system, q, np.eye(4), free_orientation=free, **options)
+            p = None
+            if planar is not None:  # moves in parallel planes: the planar search, exact
+                try:
+                    p = shortest_path(system, q, np.eye(4))
+                except NoMinimizerError:
+                    pass  # its relaxed controls are planar averages: the word search below
+            if p is None:
+                p = shortest_path_3d(system, q, np.eye(4), free_orientation=free, **options)
         except NoMinimizerError as e:
             p = e.relaxed_path  # type: ignore[attr-defined]
         except UnreachableGoalError:
