@@ -103,55 +103,11 @@ def closed_form_cells(
 def _one(start, controls, durations, twists, mu, residual, i, rows, g, hv):  # pragma: no cover
     """One path of :func:`batch_multipliers`: ``start (3,)``, ``controls (K,)``,
     ``durations (K,)``; writes ``mu (3,)`` and ``residual[i]``; caller-owned buffers."""
-    k = controls.shape[0]
-    x, y = start[0], start[1]
-    ch, sh = math.cos(start[2]), math.sin(start[2])
-    m = 0
-    for j in range(k):
-        c = controls[j]
-        if c < 0:
-            continue
-        t = durations[j]
-        vx, vy, w = twists[c, 0], twists[c, 1], twists[c, 2]
-        if t > 0:
-            if m < MAX_ROWS:
-                rows[m, 0] = ch * vx - sh * vy + w * y
-                rows[m, 1] = sh * vx + ch * vy - w * x
-                rows[m, 2] = w
-            m += 1
-        x, y, ch, sh = flow_cs(x, y, ch, sh, vx, vy, w, t)
-    mu[0] = mu[1] = mu[2] = np.nan
+    m = _one_at(start[0], start[1], math.cos(start[2]), math.sin(start[2]), controls,
+                durations, twists, hv, mu, rows, g)  # fmt: skip
     residual[i] = np.nan
-    if m < 3 or m > MAX_ROWS:
+    if m < 0:
         return
-    if m == 3:
-        d = _det3(rows[0, 0], rows[0, 1], rows[0, 2], rows[1, 0], rows[1, 1], rows[1, 2],
-                  rows[2, 0], rows[2, 1], rows[2, 2])  # fmt: skip
-        scale = 1.0
-        for r in range(3):
-            scale *= math.sqrt(rows[r, 0] ** 2 + rows[r, 1] ** 2 + rows[r, 2] ** 2)
-        if not abs(d) > 1e-12 * scale:
-            return
-        mu[0] = _det3(1.0, rows[0, 1], rows[0, 2], 1.0, rows[1, 1], rows[1, 2],
-                         1.0, rows[2, 1], rows[2, 2]) / d  # fmt: skip
-        mu[1] = _det3(rows[0, 0], 1.0, rows[0, 2], rows[1, 0], 1.0, rows[1, 2],
-                         rows[2, 0], 1.0, rows[2, 2]) / d  # fmt: skip
-        mu[2] = _det3(rows[0, 0], rows[0, 1], 1.0, rows[1, 0], rows[1, 1], 1.0,
-                         rows[2, 0], rows[2, 1], 1.0) / d  # fmt: skip
-    else:
-        g[:] = 0.0
-        hv[:] = 0.0
-        for r in range(m):
-            for p in range(3):
-                hv[p] += rows[r, p]
-                for q in range(3):
-                    g[p, q] += rows[r, p] * rows[r, q]
-        d = _det3(g[0, 0], g[0, 1], g[0, 2], g[1, 0], g[1, 1], g[1, 2], g[2, 0], g[2, 1], g[2, 2])
-        if not abs(d) > 1e-12 * g[0, 0] * g[1, 1] * g[2, 2]:
-            return
-        mu[0] = _det3(hv[0], g[0, 1], g[0, 2], hv[1], g[1, 1], g[1, 2], hv[2], g[2, 1], g[2, 2]) / d
-        mu[1] = _det3(g[0, 0], hv[0], g[0, 2], g[1, 0], hv[1], g[1, 2], g[2, 0], hv[2], g[2, 2]) / d
-        mu[2] = _det3(g[0, 0], g[0, 1], hv[0], g[1, 0], g[1, 1], hv[1], g[2, 0], g[2, 1], hv[2]) / d
     res = 0.0
     for r in range(m):
         e = abs(rows[r, 0] * mu[0] + rows[r, 1] * mu[1] + rows[r, 2] * mu[2] - 1.0)
@@ -246,8 +202,9 @@ def _cell(
 
 @njit(cache=True, inline="always")
 def _one_at(x, y, ch, sh, controls, durations, twists, out, res, rows, g):  # pragma: no cover
-    """:func:`_one` from a start given as ``(x, y)`` and ``(cos θ, sin θ)``; ``res[:3]``
-    gets ``μ`` (``out (3,)`` is scratch)."""
+    """``A μ = 1`` of one path from a start given as ``(x, y)`` and ``(cos θ, sin θ)``:
+    ``res[:3]`` gets ``μ`` (NaN where it is not determined; ``out (3,)`` is scratch) and
+    ``rows[:m]`` the active rows; returns ``m``, or -1 where ``μ`` is NaN."""
     k = controls.shape[0]
     m = 0
     for j in range(k):
@@ -265,7 +222,7 @@ def _one_at(x, y, ch, sh, controls, durations, twists, out, res, rows, g):  # pr
         x, y, ch, sh = flow_cs(x, y, ch, sh, vx, vy, w, t)
     res[0] = res[1] = res[2] = NAN
     if m < 3 or m > MAX_ROWS:
-        return
+        return -1
     if m == 3:
         d = _det3(rows[0, 0], rows[0, 1], rows[0, 2], rows[1, 0], rows[1, 1], rows[1, 2],
                   rows[2, 0], rows[2, 1], rows[2, 2])  # fmt: skip
@@ -273,14 +230,14 @@ def _one_at(x, y, ch, sh, controls, durations, twists, out, res, rows, g):  # pr
         for r in range(3):
             scale *= math.sqrt(rows[r, 0] ** 2 + rows[r, 1] ** 2 + rows[r, 2] ** 2)
         if not abs(d) > 1e-12 * scale:
-            return
+            return -1
         res[0] = _det3(1.0, rows[0, 1], rows[0, 2], 1.0, rows[1, 1], rows[1, 2],
                           1.0, rows[2, 1], rows[2, 2]) / d  # fmt: skip
         res[1] = _det3(rows[0, 0], 1.0, rows[0, 2], rows[1, 0], 1.0, rows[1, 2],
                           rows[2, 0], 1.0, rows[2, 2]) / d  # fmt: skip
         res[2] = _det3(rows[0, 0], rows[0, 1], 1.0, rows[1, 0], rows[1, 1], 1.0,
                           rows[2, 0], rows[2, 1], 1.0) / d  # fmt: skip
-        return
+        return m
     g[:] = 0.0
     out[:] = 0.0
     for r in range(m):
@@ -291,10 +248,11 @@ def _one_at(x, y, ch, sh, controls, durations, twists, out, res, rows, g):  # pr
     hv = out
     d = _det3(g[0, 0], g[0, 1], g[0, 2], g[1, 0], g[1, 1], g[1, 2], g[2, 0], g[2, 1], g[2, 2])
     if not abs(d) > 1e-12 * g[0, 0] * g[1, 1] * g[2, 2]:
-        return
+        return -1
     res[0] = _det3(hv[0], g[0, 1], g[0, 2], hv[1], g[1, 1], g[1, 2], hv[2], g[2, 1], g[2, 2]) / d
     res[1] = _det3(g[0, 0], hv[0], g[0, 2], g[1, 0], hv[1], g[1, 2], g[2, 0], hv[2], g[2, 2]) / d
     res[2] = _det3(g[0, 0], g[0, 1], hv[0], g[1, 0], g[1, 1], hv[1], g[2, 0], g[2, 1], hv[2]) / d
+    return m
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
