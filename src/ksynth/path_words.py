@@ -57,3 +57,40 @@ def parse_word(system: System, word: str | Sequence[str]) -> tuple[str, ...]:
     for n in names:
         system.index(n)
     return names
+
+
+def merge_segments(
+    word: Sequence[int], durations: Sequence[float], drop: float
+) -> tuple[list[int], list[float]]:
+    """A word's segments with those of duration ``<= drop`` dropped and equal neighbours
+    merged (their durations added, left to right).
+
+    Parameters
+    ----------
+    word : sequence of int
+        Control indices, one per segment.
+    durations : sequence of float
+        Their durations (time units); pairs beyond the shorter sequence are ignored.
+    drop : float
+        Segments this short or shorter vanish.
+
+    Returns
+    -------
+    (list of int, list of float)
+
+    Examples
+    --------
+    >>> merge_segments([0, 1, 0, 0, 2], [1.0, 1e-12, 0.5, 0.25, 2.0], 1e-9)
+    ([0, 2], [1.75, 2.0])
+    """
+    ws: list[int] = []
+    ds: list[float] = []
+    for u, t in zip(word, durations, strict=False):
+        if t <= drop:
+            continue
+        if ws and ws[-1] == u:
+            ds[-1] += t
+        else:
+            ws.append(u)
+            ds.append(t)
+    return ws, ds

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from .._kernels import load
 from ..controls import System
 from ..path import Path, format_word
+from ..path_words import merge_segments
 from ..tolerances import LAGRANGE_TOL, MARGIN_TOL, RESIDUAL_TOL, VANISHED
 from .poses import _compose, _wrap
 
@@ -201,17 +202,8 @@ def _kern() -> Any:
 
 
 def _reduce(word: IntArray, dur: Array, drop: float) -> tuple[IntArray, Array]:
-    """Drop segments ``<= drop`` and merge equal neighbours."""
-    ws: list[int] = []
-    ds: list[float] = []
-    for u, t in zip(word.tolist(), dur.tolist(), strict=True):
-        if t <= drop:
-            continue
-        if ws and ws[-1] == u:
-            ds[-1] += t
-        else:
-            ws.append(u)
-            ds.append(t)
+    """Drop segments ``<= drop`` and merge equal neighbours (:func:`merge_segments`)."""
+    ws, ds = merge_segments(word.tolist(), dur.tolist(), drop)
     return np.array(ws, dtype=np.int64), np.array(ds, dtype=np.float64)
 
 

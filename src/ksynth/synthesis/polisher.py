@@ -11,6 +11,7 @@ from .._kernels import load
 from ..controls import System
 from ..errors import KsynthError
 from ..path import Path
+from ..path_words import merge_segments
 from ..tolerances import LAGRANGE_TOL, MARGIN_TOL, RESIDUAL_TOL, VANISHED
 
 Array = NDArray[np.float64]
@@ -27,17 +28,9 @@ def _inverse_goals(x: Array, y: Array, theta: float) -> Array:
 
 
 def _reduce(word: tuple[int, ...], dur: Array) -> tuple[tuple[int, ...], Array]:
-    """Drop segments shorter than :data:`VANISHED` and merge equal neighbours."""
-    ws: list[int] = []
-    ds: list[float] = []
-    for u, t in zip(word, dur.tolist(), strict=False):
-        if t <= VANISHED:
-            continue
-        if ws and ws[-1] == u:
-            ds[-1] += t
-        else:
-            ws.append(u)
-            ds.append(t)
+    """Drop segments shorter than :data:`VANISHED` and merge equal neighbours
+    (:func:`merge_segments`)."""
+    ws, ds = merge_segments(word, dur.tolist(), VANISHED)
     return tuple(ws), np.array(ds)
 
 
