@@ -24,11 +24,11 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path as _FsPath
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -604,3 +604,28 @@ def _hull(p: NDArray[np.float64]) -> list[NDArray[np.float64]]:
             upper.pop()
         upper.append(q)
     return [np.array(q) for q in lower[:-1] + upper[:-1]]
+
+
+_T = TypeVar("_T")
+
+
+class PerSystem(Generic[_T]):
+    """``compute(system)`` cached per System object (Systems are immutable).
+
+    At most 256 systems are kept (then the cache starts again); each entry holds its System,
+    so an id is never reused while its entry lives.
+    """
+
+    def __init__(self, compute: Callable[[System], _T]) -> None:
+        self._compute = compute
+        self._cache: dict[int, tuple[System, _T]] = {}
+
+    def __call__(self, system: System) -> _T:
+        hit = self._cache.get(id(system))
+        if hit is not None and hit[0] is system:
+            return hit[1]
+        value = self._compute(system)
+        if len(self._cache) >= 256:
+            self._cache.clear()
+        self._cache[id(system)] = (system, value)
+        return value

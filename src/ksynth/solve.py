@@ -134,7 +134,6 @@ from .solve_compile import _body as _body
 from .solve_compile import _compile_regular_stage as _compile_regular_stage
 from .solve_compile import _compile_rest as _compile_rest
 from .solve_compile import _start_parallel_compile as _start_parallel_compile
-from .solve_detect import _CF_CACHE as _CF_CACHE
 from .solve_detect import ClosedForm, _closed_form_cached, closed_form_of
 from .solve_detect import _dubins_triple as _dubins_triple
 from .solve_detect import _find as _find
@@ -143,7 +142,6 @@ from .solve_finish import _cert_summary as _cert_summary
 from .solve_finish import _finish
 from .solve_norm import _NORM_CACHE as _NORM_CACHE
 from .solve_norm import _NORM_OF as _NORM_OF
-from .solve_norm import _PREP_CACHE as _PREP_CACHE
 from .solve_norm import _Norm as _Norm
 from .solve_norm import _normalise as _normalise
 from .solve_norm import _normalise_system as _normalise_system

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .controls import System
+from .controls import PerSystem, System
 
 Array = NDArray[np.float64]
 
@@ -142,17 +142,6 @@ def closed_form_of(system: System, rtol: float = 1e-12) -> ClosedForm | None:
     return None
 
 
-_CF_CACHE: dict[int, tuple[System, ClosedForm | None]] = {}
-
-
-def _closed_form_cached(system: System) -> ClosedForm | None:
-    """:func:`closed_form_of`, cached per System object (Systems are immutable; the
-    detection costs more than a closed-form query)."""
-    hit = _CF_CACHE.get(id(system))
-    if hit is not None and hit[0] is system:
-        return hit[1]
-    cf = closed_form_of(system)
-    if len(_CF_CACHE) >= 256:
-        _CF_CACHE.clear()
-    _CF_CACHE[id(system)] = (system, cf)  # the reference keeps the id from being reused
-    return cf
+#: :func:`closed_form_of`, cached per System object (the detection costs more than a
+#: closed-form query).
+_closed_form_cached = PerSystem(closed_form_of)

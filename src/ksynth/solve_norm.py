@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .controls import Control, System
+from .controls import Control, PerSystem, System
 
 Array = NDArray[np.float64]
 
@@ -98,14 +98,8 @@ class _Prep:
     relaxed: System | None
 
 
-_PREP_CACHE: dict[int, tuple[System, _Prep]] = {}
-
-
-def _prep(system: System) -> _Prep:
-    """:class:`_Prep` of ``system``, cached per System object (Systems are immutable)."""
-    hit = _PREP_CACHE.get(id(system))
-    if hit is not None and hit[0] is system:
-        return hit[1]
+def _compute_prep(system: System) -> _Prep:
+    """:class:`_Prep` of ``system`` (cached per System object by :func:`_prep`)."""
     tw_user = system.twists
     rot = tw_user[:, 2] != 0
     kind, centre = "search", np.zeros(2)
@@ -128,8 +122,7 @@ def _prep(system: System) -> _Prep:
                     for i, v in enumerate(virtual)
                 )
                 relaxed = System(tuple(system.controls) + avg, name=f"relaxed {system.name}")
-    prep = _Prep(kind, centre, virtual, relaxed)
-    if len(_PREP_CACHE) >= 256:
-        _PREP_CACHE.clear()
-    _PREP_CACHE[id(system)] = (system, prep)  # the reference keeps the id from being reused
-    return prep
+    return _Prep(kind, centre, virtual, relaxed)
+
+
+_prep = PerSystem(_compute_prep)

@@ -8,8 +8,9 @@ Lie algebra the controls generate is se(2) written in the basis ``(e1, e2, n)``)
 time-optimal problem on that orbit *is* a planar one: the planar control of ``u`` is
 ``(v_u · e1, v_u · e2, ω_u · n)``, and the spatial path of a planar answer uses the same
 controls for the same durations. So ``ksynth.shortest_path`` solves such a set with the
-planar search (or the planar closed form), which is complete where the spatial word
-search is not (``docs/spatial_search.md``, "Planar sets"), and reports a goal off the
+planar closed form (exact) or the planar search (whose bounds ``docs/generic_search.md``
+states; the spatial word search has weaker ones: ``docs/spatial_search.md``, "Planar
+sets"), and reports a goal off the
 start's plane as unreachable instead of failing a search.
 
 The detection is to rounding: axes parallel and velocities perpendicular to ``1e-13`` of
@@ -25,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .controls import Control, System
+from .controls import Control, PerSystem, System
 
 Array = NDArray[np.float64]
 
@@ -119,9 +120,6 @@ def _relative(start: Array, goal: Array) -> tuple[Array, Array]:
     return Rs.T @ goal[:3, :3], Rs.T @ (goal[:3, 3] - start[:3, 3])
 
 
-_CACHE: dict[int, tuple[System, PlanarReduction | None]] = {}
-
-
 def planar_reduction(system: System) -> PlanarReduction | None:
     """The planar reduction of a spatial system, or ``None`` if it has none.
 
@@ -149,14 +147,7 @@ def planar_reduction(system: System) -> PlanarReduction | None:
     >>> planar_reduction(systems.airplane()) is None
     True
     """
-    hit = _CACHE.get(id(system))
-    if hit is not None and hit[0] is system:
-        return hit[1]
-    red = _detect(system)
-    if len(_CACHE) >= 256:
-        _CACHE.clear()
-    _CACHE[id(system)] = (system, red)  # the reference keeps the id from being reused
-    return red
+    return _DETECTED(system)
 
 
 def _detect(system: System) -> PlanarReduction | None:
@@ -190,3 +181,6 @@ def _detect(system: System) -> PlanarReduction | None:
         name=f"{system.name} (planar)",
     )
     return PlanarReduction(system, planar, E)
+
+
+_DETECTED = PerSystem(_detect)

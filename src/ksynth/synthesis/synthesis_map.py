@@ -173,11 +173,8 @@ class SynthesisMap:
                 f"status {STATUS[st]!r}, infimum {float(self.infimum[j, i])!r}"
             )
         w = int(self.word[j, i])
-        try:
-            oracle = ClosedForm.for_system(self.system)
-        except ControlSetError:  # a map by continuation: words of control names
-            from ..path import parse_word
-
+        oracle = self._oracle()
+        if oracle is None:  # a map by continuation: words of control names
             names = parse_word(self.system, self.words[w]) if self.words[w] != "∅" else ()
             segs = self.segments[j, i, : len(names)]
             return Path(
@@ -235,34 +232,32 @@ class SynthesisMap:
         w = self.word[j, i].astype(np.intp)
         segs = self.segments[j, i]
         ok = (self.status[j, i] == 0) & (w >= 0)
-        moving = segs > 0 if self._by_names else segs != 0
+        oracle = self._oracle()
+        moving = segs > 0 if oracle is None else segs != 0
         first = np.argmax(moving, axis=-1)
         ok &= moving.any(axis=-1)
         sign = np.take_along_axis(segs, first[..., None], axis=-1)[..., 0] > 0
         out = np.full(shape, "", dtype=object)
         keys = np.stack([np.where(ok, w, -1), first, sign], axis=-1).reshape(-1, 3)
         uniq, inv = np.unique(keys, axis=0, return_inverse=True)
-        names = [self._first_name(int(a), int(b), bool(c)) if a >= 0 else "" for a, b, c in uniq]
+        names = [
+            ""
+            if a < 0
+            else parse_word(self.system, self.words[a])[b]
+            if oracle is None  # a map by continuation: words of control names
+            else self.system.names[oracle._user(oracle.letters[a][b], bool(c))]
+            for a, b, c in uniq.tolist()
+        ]
         out.reshape(-1)[:] = np.asarray(names, dtype=object)[inv.reshape(-1)]
         return out.astype(str)
 
-    @property
-    def _by_names(self) -> bool:
-        """Whether the words are control names (a map by continuation), not closed-form
-        words with signed segments."""
+    def _oracle(self) -> ClosedForm | None:
+        """The closed form whose words (signed segments) the map holds, or ``None`` for a
+        map by continuation (words of control names)."""
         try:
-            ClosedForm.for_system(self.system)
+            return ClosedForm.for_system(self.system)
         except ControlSetError:
-            return True
-        return False
-
-    def _first_name(self, w: int, slot: int, forward: bool) -> str:
-        """The user control of slot ``slot`` of word ``w`` (``forward``: the sign of its
-        signed segment, for closed-form words)."""
-        if self._by_names:
-            return parse_word(self.system, self.words[w])[slot]
-        oracle = ClosedForm.for_system(self.system)
-        return str(self.system.names[oracle._user(oracle.letters[w][slot], forward)])
+            return None
 
     def __repr__(self) -> str:
         kinds = {k: sum(c.kind == k for c in self.curves) for k in _curves.KINDS}
